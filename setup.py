@@ -1,0 +1,13 @@
+"""Builds the C++ hydrodynamics/dynamics extension (core.sim._native) with pybind11."""
+from pybind11.setup_helpers import Pybind11Extension, build_ext
+from setuptools import setup
+
+ext = Pybind11Extension(
+    "core.sim._native",
+    sources=["core/sim/native/bindings.cpp"],
+    include_dirs=["core/sim/native"],
+    cxx_std=17,
+    extra_compile_args=["-O3"],
+)
+
+setup(ext_modules=[ext], cmdclass={"build_ext": build_ext})
