@@ -1,0 +1,31 @@
+"""Records the design search yields (one per evaluated topology)."""
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict
+
+
+class TopologyRecord(BaseModel):
+    """The outcome of optimising one topology.
+
+    `design` is set only when this topology is a new best feasible design: it is
+    the full design JSON (graph, θ, metrics, candidate record).
+    """
+
+    model_config = ConfigDict(frozen=True)
+
+    index: int  # 0-based, in evaluation order
+    budget: int  # topologies the search will evaluate at most
+    topology_hash: str
+    explanation: str  # e.g. "nose, 2 × hull, battery, bay, tail, main thruster t200"
+    feasible: bool
+    survey_rate_m2s: float | None = None
+    objective: float | None = None
+    max_violation: float | None = None
+    iterations: int = 0
+    nlopt_code: int | None = None
+    wall_s: float = 0.0
+    reason: str | None = None  # why infeasible, or the error
+    best_so_far_m2s: float | None = None
+    design: dict[str, Any] | None = None
