@@ -1,0 +1,193 @@
+"""Mass properties: moments of meshes, shells and simple solids; added mass (DESIGN.md §4.3).
+
+Every distribution is reduced to its zeroth, first and second moments about the
+design origin (m, ∫x dm, ∫x xᵀ dm); moments add, so the vehicle is the sum of
+its parts and the inertia about the CG follows from the parallel-axis theorem.
+
+- closed mesh (solid): divergence theorem, i.e. a sum over signed tetrahedra
+  (origin, a, b, c): V = det[a b c]/6, ∫x dV = V (a+b+c)/4,
+  ∫x xᵀ dV = V/20 (Σ vvᵀ + s sᵀ), s = a + b + c;
+- surface (thin shell): per triangle of area A, ∫x dA = A s/3 and
+  ∫x xᵀ dA = A/12 (Σ vvᵀ + s sᵀ);
+- solid cylinder, thin disc, point mass: closed forms.
+
+Added mass: the equivalent prolate spheroid (semi-axes a = L/2, b = D/2) with
+Lamb's k-factors, as in Fossen's REMUS model:
+M_A = diag(k1 m_f, k2 m_f, k2 m_f, 0, k' I_f, k' I_f),
+m_f = 4/3 π ρ a b², I_f = 4/15 π ρ a b² (a² + b²).
+
+All functions take torch tensors or float64 NumPy arrays and return float64
+torch tensors (differentiable).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Union
+
+import numpy as np
+import torch
+
+from core.errors import InputError
+
+DTYPE = torch.float64
+ArrayLike = Union[np.ndarray, torch.Tensor, float]
+
+
+def _t(x: ArrayLike) -> torch.Tensor:
+    return x.to(DTYPE) if isinstance(x, torch.Tensor) else torch.as_tensor(np.asarray(x, dtype=np.float64))
+
+
+def _faces(faces) -> torch.Tensor:
+    return torch.as_tensor(np.asarray(faces, dtype=np.int64))
+
+
+@dataclass(frozen=True)
+class Moments:
+    """Moments about the origin of a mass (or volume, or area) distribution."""
+
+    m: torch.Tensor  # ()
+    first: torch.Tensor  # [3]  ∫ x dm
+    second: torch.Tensor  # [3, 3]  ∫ x xᵀ dm
+
+    def __add__(self, other: "Moments") -> "Moments":
+        return Moments(self.m + other.m, self.first + other.first, self.second + other.second)
+
+    def scaled(self, k: ArrayLike) -> "Moments":
+        k = _t(k)
+        return Moments(k * self.m, k * self.first, k * self.second)
+
+    @property
+    def centroid(self) -> torch.Tensor:
+        return self.first / self.m
+
+    def inertia(self, about: torch.Tensor | None = None) -> torch.Tensor:
+        """Inertia tensor about `about` (default: the centroid): I = tr(S) 1 − S,
+        S = ∫ (x − c)(x − c)ᵀ dm (parallel-axis theorem)."""
+        c = self.centroid if about is None else _t(about)
+        S = (
+            self.second
+            - torch.outer(self.first, c)
+            - torch.outer(c, self.first)
+            + self.m * torch.outer(c, c)
+        )
+        return torch.trace(S) * torch.eye(3, dtype=DTYPE) - S
+
+    @staticmethod
+    def zero() -> "Moments":
+        return Moments(torch.zeros((), dtype=DTYPE), torch.zeros(3, dtype=DTYPE), torch.zeros(3, 3, dtype=DTYPE))
+
+
+def solid_moments(vertices: ArrayLike, faces) -> Moments:
+    """Volume moments of a closed, outward-wound mesh (divergence theorem)."""
+    v = _t(vertices)
+    f = _faces(faces)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    vol = torch.einsum("ij,ij->i", a, torch.cross(b, c, dim=1)) / 6.0  # signed tetrahedra
+    s = a + b + c
+    first = (vol[:, None] * s).sum(0) / 4.0
+    vv = torch.einsum("ni,nj->nij", a, a) + torch.einsum("ni,nj->nij", b, b) + torch.einsum("ni,nj->nij", c, c)
+    second = (vol[:, None, None] * (vv + torch.einsum("ni,nj->nij", s, s))).sum(0) / 20.0
+    return Moments(vol.sum(), first, second)
+
+
+def triangle_areas(vertices: ArrayLike, faces) -> torch.Tensor:
+    v = _t(vertices)
+    f = _faces(faces)
+    n = torch.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]], dim=1)
+    return 0.5 * torch.linalg.vector_norm(n, dim=1)
+
+
+def surface_moments(vertices: ArrayLike, faces) -> Moments:
+    """Area moments of a triangle surface (a thin shell of unit areal density)."""
+    v = _t(vertices)
+    f = _faces(faces)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    area = triangle_areas(v, f)
+    s = a + b + c
+    vv = torch.einsum("ni,nj->nij", a, a) + torch.einsum("ni,nj->nij", b, b) + torch.einsum("ni,nj->nij", c, c)
+    second = (area[:, None, None] * (vv + torch.einsum("ni,nj->nij", s, s))).sum(0) / 12.0
+    return Moments(area.sum(), (area[:, None] * s).sum(0) / 3.0, second)
+
+
+def _central(mass: torch.Tensor, centre: torch.Tensor, diag: list[torch.Tensor]) -> Moments:
+    centre = _t(centre)
+    S = torch.diag(torch.stack([torch.as_tensor(d, dtype=DTYPE) * torch.ones((), dtype=DTYPE) for d in diag]))
+    return Moments(mass, mass * centre, S + mass * torch.outer(centre, centre))
+
+
+def solid_cylinder_moments(mass: ArrayLike, centre: ArrayLike, radius: ArrayLike, length: ArrayLike) -> Moments:
+    """Solid cylinder along x: central ∫x² = m l²/12, ∫y² = ∫z² = m r²/4."""
+    m, r, L = _t(mass), _t(radius), _t(length)
+    return _central(m, centre, [m * L**2 / 12.0, m * r**2 / 4.0, m * r**2 / 4.0])
+
+
+def thin_disc_moments(mass: ArrayLike, centre: ArrayLike, radius: ArrayLike) -> Moments:
+    """Thin disc in the y–z plane: central ∫y² = ∫z² = m r²/4."""
+    m, r = _t(mass), _t(radius)
+    return _central(m, centre, [torch.zeros((), dtype=DTYPE), m * r**2 / 4.0, m * r**2 / 4.0])
+
+
+def point_moments(mass: ArrayLike, position: ArrayLike) -> Moments:
+    m = _t(mass)
+    return _central(m, position, [torch.zeros((), dtype=DTYPE)] * 3)
+
+
+# ---- added mass -------------------------------------------------------------
+
+def _series_A(e2: torch.Tensor, offset: int, terms: int = 40) -> torch.Tensor:
+    """Σ_k e^{2k} / (2k + offset)."""
+    out = torch.zeros_like(e2)
+    p = torch.ones_like(e2)
+    for k in range(terms):
+        out = out + p / (2 * k + offset)
+        p = p * e2
+    return out
+
+
+def lamb_k_factors(eccentricity: ArrayLike) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Lamb's added-mass factors (k1, k2, k') of a prolate spheroid of eccentricity e.
+
+    α0 = 2(1−e²)/e³ (½ ln((1+e)/(1−e)) − e),  β0 = 1/e² − (1−e²)/(2e³) ln((1+e)/(1−e)),
+    k1 = α0/(2−α0),  k2 = β0/(2−β0),
+    k' = e⁴(β0−α0) / ((2−e²)(2e² − (2−e²)(β0−α0))).
+    Written via A = (atanh e − e)/e³ (so α0 = 2(1−e²)A, β0 = 1 − (1−e²)A) and
+    D = (β0−α0)/e², with power series for e ≤ 0.5 to stay exact near the sphere.
+    """
+    e = _t(eccentricity)
+    if bool(torch.any((e.detach() < 0) | (e.detach() >= 1) | ~torch.isfinite(e.detach()))):
+        raise InputError("eccentricity", "must be in [0, 1)")
+    e2 = e * e
+    small = e2 <= 0.25
+    e2s = torch.where(small, e2, torch.zeros_like(e2))
+    e_l = torch.where(small, torch.full_like(e, 0.9), e)
+    A_series = _series_A(e2s, 3)
+    A2_series = _series_A(e2s, 5)
+    A_closed = (torch.atanh(e_l) - e_l) / e_l**3
+    A2_closed = (A_closed - 1.0 / 3.0) / (e_l * e_l)
+    A = torch.where(small, A_series, A_closed)
+    A2 = torch.where(small, A2_series, A2_closed)
+    alpha0 = 2.0 * (1.0 - e2) * A
+    beta0 = 1.0 - (1.0 - e2) * A
+    D = 3.0 * (A - A2)  # (β0 − α0)/e²
+    k1 = alpha0 / (2.0 - alpha0)
+    k2 = beta0 / (2.0 - beta0)
+    kp = e2 * e2 * D / ((2.0 - e2) * (2.0 - (2.0 - e2) * D))
+    return k1, k2, kp
+
+
+def spheroid_added_mass(length: ArrayLike, diameter: ArrayLike, rho: float = 1027.0) -> torch.Tensor:
+    """M_A [6, 6] of the equivalent prolate spheroid a = L/2, b = D/2 (Fossen's REMUS model).
+
+    A body no longer than it is wide (L ≤ D) takes the sphere's factors (e = 0)."""
+    L, D = _t(length), _t(diameter)
+    if float(L.detach()) <= 0 or float(D.detach()) <= 0:
+        raise InputError("length/diameter", "must be > 0 m")
+    a, b = 0.5 * L, 0.5 * D
+    e2 = torch.clamp(1.0 - (b / a) ** 2, min=0.0)
+    e = torch.sqrt(torch.where(e2 > 0, e2, torch.ones_like(e2))) * (e2 > 0)
+    k1, k2, kp = lamb_k_factors(e)
+    m_f = 4.0 / 3.0 * math.pi * rho * a * b**2
+    I_f = 4.0 / 15.0 * math.pi * rho * a * b**2 * (a**2 + b**2)
+    zero = torch.zeros((), dtype=DTYPE)
+    return torch.diag(torch.stack([k1 * m_f, k2 * m_f, k2 * m_f, zero, kp * I_f, kp * I_f]))

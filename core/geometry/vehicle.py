@@ -1,0 +1,293 @@
+"""A design's rigid-body record: hull mesh, mass properties, thrusters, fit (DESIGN.md §4.2–4.3).
+
+`assemble(topology, θ, depth_m=..., catalog=...)` turns a topology and θ into a
+`Vehicle`. Model, first order:
+
+- hull segments are the dry pressure hull: a thin shell (area × t, t from
+  core.geometry.hull) plus two flat end caps per vessel; they displace their
+  whole outer volume (divergence theorem on the mesh, closed at the interfaces);
+- nose and tail are free-flooding fairings: they add the fairing shell's mass
+  and the buoyancy of that material only — the water inside them is counted
+  neither as mass nor as displacement (a simplification);
+- batteries and the bay are solid cylinders on the axis, packed in their segment
+  as docs/internals.md says; battery diameter = fraction × the segment's smaller
+  inner diameter; thrusters are point masses that also displace their volume.
+
+Everything is float64 torch, differentiable in θ.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from core.errors import InputError
+from core.geometry.cage import (
+    DTYPE,
+    HullTemplate,
+    Theta,
+    build_template,
+    cage_corners,
+    element_end_radii,
+    element_fronts,
+    element_lengths,
+    interface_radii,
+    theta_value,
+)
+from core.geometry.hull import design_pressure, end_cap_thickness, pressure_hull_groups, wall_thickness
+from core.geometry.massprops import (
+    Moments,
+    point_moments,
+    solid_cylinder_moments,
+    solid_moments,
+    spheroid_added_mass,
+    surface_moments,
+    thin_disc_moments,
+)
+from core.geometry.segments import Resolution
+from core.geometry.topology import HullTopology
+
+
+@dataclass(frozen=True)
+class Placement:
+    """A component drawn as a cylinder on the x axis (battery, bay, end cap) or a thruster."""
+
+    kind: str  # "battery" | "bay" | "end_cap" | "thruster"
+    node_id: int
+    centre: torch.Tensor  # [3]
+    radius: torch.Tensor  # ()
+    length: torch.Tensor  # ()
+    direction: torch.Tensor | None = None  # thrusters: unit thrust direction
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    vertices: torch.Tensor  # [V, 3] outer hull, design coordinates
+    faces: np.ndarray  # [F, 3] int64
+    mass: torch.Tensor
+    cg: torch.Tensor  # [3]
+    volume: torch.Tensor  # displaced volume (m³)
+    cb: torch.Tensor  # [3]
+    inertia: torch.Tensor  # [3, 3] about the CG
+    added_mass: torch.Tensor  # [6, 6]
+    battery_energy_wh: torch.Tensor
+    battery_mass: torch.Tensor
+    thruster_pos: torch.Tensor  # [T, 3]
+    thruster_dir: torch.Tensor  # [T, 3]
+    thruster_param: tuple[str, ...]  # θ prefix per row, e.g. "thr7"
+    thruster_model: tuple[str, ...]  # catalog model per row
+    fit: torch.Tensor  # [k] ≤ 0 when satisfied (m)
+    fit_names: tuple[str, ...]
+    shell_mass: torch.Tensor  # pressure-hull walls + end caps
+    length: torch.Tensor
+    max_diameter: torch.Tensor
+    envelope_volume: torch.Tensor  # volume inside the outer mesh (includes flooded fairings)
+    wall_thickness: torch.Tensor  # [H] per hull segment (m)
+    part_masses: dict[str, torch.Tensor]
+    placements: tuple[Placement, ...]
+
+
+def _topology_of(design_or_topology) -> HullTopology:
+    if isinstance(design_or_topology, HullTopology):
+        return design_or_topology
+    topo = getattr(design_or_topology, "topology", None)
+    if callable(topo):
+        return topo()
+    raise InputError("design", f"expected a HullTopology or a Design, got {type(design_or_topology).__name__}")
+
+
+def assemble(
+    design_or_topology,
+    theta: Theta,
+    *,
+    depth_m: float,
+    catalog,
+    rho: float = 1027.0,
+    resolution: Resolution | None = None,
+    template: HullTemplate | None = None,
+    hull_material: str | None = None,
+) -> Vehicle:
+    """Mesh and mass properties of a design at depth rating `depth_m` (m).
+
+    Pass `template` (from `build_template(topology, resolution)`) to reuse the
+    topology-level precomputation across calls."""
+    topo = _topology_of(design_or_topology)
+    if template is None:
+        template = build_template(topo, resolution)
+    elif template.topology != topo:
+        raise InputError("template", "was built for a different topology")
+    design_pressure(depth_m, rho)  # validates depth and rho
+    material = catalog.hull_material(hull_material)
+    fairing = catalog.fairing_material()
+    S = len(topo.segments)
+    kinds = [s.kind for s in topo.segments]
+
+    corners = cage_corners(topo, theta)
+    verts = template.vertices(corners)
+    axis = template.axis_points(corners)
+    stacked = torch.cat([verts, axis])
+    lengths = element_lengths(topo, theta)
+    fronts = element_fronts(lengths)
+    ends = element_end_radii(topo, theta)
+    radii = interface_radii(topo, theta)
+    total_length = torch.stack(lengths).sum()
+    max_diameter = 2.0 * torch.stack(radii).max()
+
+    faces_of = [template.faces[template.face_element == s] for s in range(S)]
+    surf = [surface_moments(verts, faces_of[s]) for s in range(S)]
+
+    # --- pressure hull: walls, end caps, displaced volume -----------------------
+    parts: dict[str, Moments] = {k: Moments.zero() for k in ("shell", "end_caps", "fairings", "batteries", "bay", "thrusters")}
+    displaced = Moments.zero()
+    t_wall: dict[int, torch.Tensor] = {}
+    r_inner_min: dict[int, torch.Tensor] = {}
+    cap_front = {s: torch.zeros((), dtype=DTYPE) for s in range(S)}
+    cap_back = {s: torch.zeros((), dtype=DTYPE) for s in range(S)}
+    placements: list[Placement] = []
+    fit: list[torch.Tensor] = []
+    fit_names: list[str] = []
+    for s in range(S):
+        if kinds[s] != "hull":
+            continue
+        rf, rb = ends[s]
+        t = wall_thickness(depth_m, torch.maximum(rf, rb), material, rho)
+        t_wall[s] = t
+        r_inner_min[s] = torch.minimum(rf, rb) - t
+        parts["shell"] = parts["shell"] + surf[s].scaled(material.density_kg_m3 * t)
+        fit.append(t - 0.5 * torch.minimum(rf, rb))  # thin-wall validity: t ≤ r/2
+        fit_names.append(f"seg{topo.segments[s].node_id}.wall")
+    for first, last in pressure_hull_groups(kinds):
+        displaced = displaced + solid_moments(stacked, template.closed_faces(first, last))
+        for s, x_face, r_out, sign in (
+            (first, fronts[first], ends[first][0], -1.0),
+            (last, fronts[last] - lengths[last], ends[last][1], +1.0),
+        ):
+            a = r_out - t_wall[s]
+            tc = end_cap_thickness(depth_m, a, material, rho)
+            m = material.density_kg_m3 * math.pi * a**2 * tc
+            centre = torch.stack([x_face + sign * 0.5 * tc, torch.zeros((), dtype=DTYPE), torch.zeros((), dtype=DTYPE)])
+            parts["end_caps"] = parts["end_caps"] + thin_disc_moments(m, centre, a)
+            placements.append(Placement("end_cap", topo.segments[s].node_id, centre, a, tc))
+            if sign < 0:
+                cap_front[s] = tc
+            else:
+                cap_back[s] = tc
+
+    # --- fairings: shell mass and the buoyancy of their material only -----------
+    for s in range(S):
+        if kinds[s] == "hull":
+            continue
+        parts["fairings"] = parts["fairings"] + surf[s].scaled(fairing.density_kg_m3 * fairing.thickness_m)
+        displaced = displaced + surf[s].scaled(fairing.thickness_m)
+
+    # --- batteries and bay, packed per docs/internals.md -------------------------
+    battery_mass = torch.zeros((), dtype=DTYPE)
+    energy_wh = torch.zeros((), dtype=DTYPE)
+    contents: dict[int, list] = {}
+    for b in topo.batteries:
+        contents.setdefault(b.segment, []).append(("battery", b))
+    contents.setdefault(topo.bay.segment, []).append(("bay", topo.bay))
+    for s, items in sorted(contents.items()):
+        if not (0 <= s < S) or kinds[s] != "hull":
+            raise InputError(f"topology.segment[{s}]", "batteries and the bay must sit in a hull segment")
+        items.sort(key=lambda it: it[1].node_id)  # node order
+        x_start = fronts[s] - cap_front[s]
+        avail = lengths[s] - cap_front[s] - cap_back[s]
+        sized = []
+        for kind, spec in items:
+            if kind == "battery":
+                bat = catalog.battery(spec.model)
+                l = theta_value(theta, f"bat{spec.node_id}.length", positive=True)
+                r = bat.diameter_fraction * r_inner_min[s]  # battery diameter = fraction × inner diameter
+                m = bat.density_kg_m3 * math.pi * r**2 * l
+                battery_mass = battery_mass + m
+                energy_wh = energy_wh + m * bat.specific_energy_wh_per_kg
+                pos = theta_value(theta, f"bat{spec.node_id}.pos")
+            else:
+                bay = catalog.bay(spec.model)
+                l = torch.as_tensor(bay.length_m, dtype=DTYPE)
+                r = torch.as_tensor(0.5 * bay.diameter_m, dtype=DTYPE)
+                m = torch.as_tensor(bay.mass_kg, dtype=DTYPE)
+                pos = theta_value(theta, f"bay{spec.node_id}.pos")
+                fit.append(2.0 * r - 2.0 * r_inner_min[s])
+                fit_names.append(f"bay{spec.node_id}.diameter")
+            sized.append((kind, spec, l, r, m, pos))
+        total = torch.stack([it[2] for it in sized]).sum()
+        slack = avail - total
+        fit.append(-slack)
+        fit_names.append(f"seg{topo.segments[s].node_id}.length")
+        before = torch.zeros((), dtype=DTYPE)
+        for kind, spec, l, r, m, pos in sized:
+            xc = x_start - (0.5 * l + pos * slack) - before
+            before = before + l
+            centre = torch.stack([xc, torch.zeros((), dtype=DTYPE), torch.zeros((), dtype=DTYPE)])
+            key = "batteries" if kind == "battery" else "bay"
+            parts[key] = parts[key] + solid_cylinder_moments(m, centre, r, l)
+            placements.append(Placement(kind, spec.node_id, centre, r, l))
+
+    # --- thrusters ---------------------------------------------------------------
+    pos_rows, dir_rows, params, models = [], [], [], []
+    zero = torch.zeros((), dtype=DTYPE)
+    one = torch.ones((), dtype=DTYPE)
+    for th in topo.thrusters:
+        model = catalog.thruster(th.model)
+        if th.main:
+            rows = [(torch.stack([-total_length, zero, zero]), torch.stack([one, zero, zero]))]
+        else:
+            s = th.segment
+            if not (0 <= s < S) or kinds[s] != "hull":
+                raise InputError(f"thr{th.node_id}.segment", "non-main thrusters mount on hull segments")
+            u = theta_value(theta, f"thr{th.node_id}.pos")
+            a = theta_value(theta, f"thr{th.node_id}.angle")
+            rf, rb = ends[s]
+            x = fronts[s] - u * lengths[s]
+            r = rf + u * (rb - rf)
+            d = torch.stack([torch.cos(a), zero, -torch.sin(a)])
+            if th.mirrored:
+                rows = [(torch.stack([x, r, zero]), d), (torch.stack([x, -r, zero]), d)]
+            else:
+                rows = [(torch.stack([x, zero, -r]), d)]  # top of the hull (z down)
+        for p, d in rows:
+            pos_rows.append(p)
+            dir_rows.append(d)
+            params.append(f"thr{th.node_id}")
+            models.append(th.model)
+            parts["thrusters"] = parts["thrusters"] + point_moments(model.mass_kg, p)
+            displaced = displaced + point_moments(model.volume_m3, p)
+            placements.append(
+                Placement("thruster", th.node_id, p, torch.as_tensor(0.5 * model.body_diameter_m, dtype=DTYPE),
+                          torch.as_tensor(model.body_length_m, dtype=DTYPE), d)
+            )
+
+    total_m = Moments.zero()
+    for v in parts.values():
+        total_m = total_m + v
+    cg = total_m.centroid
+    envelope = solid_moments(verts, template.faces).m
+    return Vehicle(
+        vertices=verts,
+        faces=template.faces,
+        mass=total_m.m,
+        cg=cg,
+        volume=displaced.m,
+        cb=displaced.centroid,
+        inertia=total_m.inertia(cg),
+        added_mass=spheroid_added_mass(total_length, max_diameter, rho),
+        battery_energy_wh=energy_wh,
+        battery_mass=battery_mass,
+        thruster_pos=torch.stack(pos_rows) if pos_rows else torch.zeros((0, 3), dtype=DTYPE),
+        thruster_dir=torch.stack(dir_rows) if dir_rows else torch.zeros((0, 3), dtype=DTYPE),
+        thruster_param=tuple(params),
+        thruster_model=tuple(models),
+        fit=torch.stack(fit),
+        fit_names=tuple(fit_names),
+        shell_mass=parts["shell"].m + parts["end_caps"].m,
+        length=total_length,
+        max_diameter=max_diameter,
+        envelope_volume=envelope,
+        wall_thickness=torch.stack([t_wall[s] for s in sorted(t_wall)]),
+        part_masses={k: v.m for k, v in parts.items()},
+        placements=tuple(placements),
+    )
