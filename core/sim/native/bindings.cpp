@@ -1,3 +1,349 @@
-// pybind11 bindings for the native hydrodynamics / dynamics (filled in by the dynamics work).
+// pybind11 bindings of the native hydrodynamics and dynamics (NumPy arrays in and out).
+// Every argument is validated here; bad input raises ValueError("<argument>: <what is allowed>").
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
-PYBIND11_MODULE(_native, m) { m.doc() = "auvfleet native simulator"; }
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "dynamics.hpp"
+#include "hydro.hpp"
+
+namespace py = pybind11;
+using F64 = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using I64 = py::array_t<int64_t, py::array::c_style | py::array::forcecast>;
+
+namespace {
+
+[[noreturn]] void bad(const std::string& name, const std::string& msg) {
+  throw py::value_error(name + ": " + msg);
+}
+
+std::string shape_str(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// Float64 array of the given shape (-1 = any length >= 0), all entries finite.
+F64 float_array(const py::object& obj, const char* name, std::vector<py::ssize_t> shape,
+                const char* shape_text) {
+  if (obj.is_none()) bad(name, std::string("required, a float array of shape ") + shape_text);
+  py::array raw = py::array::ensure(obj);
+  if (!raw) {
+    PyErr_Clear();
+    bad(name, std::string("must be a float array of shape ") + shape_text);
+  }
+  const char kind = raw.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    bad(name, std::string("must be a real numeric array of shape ") + shape_text);
+  F64 a = F64::ensure(raw);
+  if (!a) {
+    PyErr_Clear();
+    bad(name, std::string("must be a float array of shape ") + shape_text);
+  }
+  if (a.ndim() != static_cast<py::ssize_t>(shape.size()))
+    bad(name, std::string("must have shape ") + shape_text + ", got " + shape_str(a));
+  for (size_t i = 0; i < shape.size(); ++i)
+    if (shape[i] >= 0 && a.shape(i) != shape[i])
+      bad(name, std::string("must have shape ") + shape_text + ", got " + shape_str(a));
+  const double* p = a.data();
+  for (py::ssize_t i = 0; i < a.size(); ++i)
+    if (!std::isfinite(p[i])) bad(name, "must be finite (no NaN or inf)");
+  return a;
+}
+
+double scalar(const py::object& obj, const char* name, double lo, bool lo_open, double hi,
+              const char* range_text) {
+  double x;
+  try {
+    if (obj.is_none() || py::isinstance<py::str>(obj) || py::isinstance<py::bytes>(obj))
+      throw py::type_error("not a number");
+    x = py::float_(obj).cast<double>();
+  } catch (py::error_already_set&) {
+    bad(name, std::string("must be a real number in ") + range_text);
+  } catch (py::type_error&) {
+    bad(name, std::string("must be a real number in ") + range_text);
+  } catch (py::cast_error&) {
+    bad(name, std::string("must be a real number in ") + range_text);
+  }
+  if (!std::isfinite(x) || (lo_open ? !(x > lo) : !(x >= lo)) || !(x <= hi))
+    bad(name, std::string("must be in ") + range_text + ", got " + std::to_string(x));
+  return x;
+}
+
+// Faces [F,3] of integer dtype, F >= 1, indices in [0, V).
+I64 face_array(const py::object& obj, int64_t V) {
+  if (obj.is_none()) bad("faces", "required, an integer array of shape (F, 3)");
+  py::array raw = py::array::ensure(obj);
+  if (!raw) {
+    PyErr_Clear();
+    bad("faces", "must be an integer array of shape (F, 3)");
+  }
+  if (raw.size() == 0) bad("faces", "the mesh is empty (need F >= 1 triangles)");
+  const char kind = raw.dtype().kind();
+  if (kind != 'i' && kind != 'u') bad("faces", "must be an integer array of shape (F, 3)");
+  I64 f = I64::ensure(raw);
+  if (!f) {
+    PyErr_Clear();
+    bad("faces", "must be an integer array of shape (F, 3)");
+  }
+  if (f.ndim() != 2 || f.shape(1) != 3)
+    bad("faces", "must have shape (F, 3), got " + shape_str(f));
+  const int64_t* p = f.data();
+  for (py::ssize_t i = 0; i < f.size(); ++i)
+    if (p[i] < 0 || p[i] >= V)
+      bad("faces", "vertex index " + std::to_string(p[i]) + " out of range [0, " +
+                       std::to_string(V) + ")");
+  return f;
+}
+
+struct Mesh {
+  F64 verts;
+  I64 faces;
+  int64_t V, F;
+};
+
+Mesh mesh_arrays(const py::object& vertices, const py::object& faces) {
+  Mesh m;
+  m.verts = float_array(vertices, "vertices", {-1, 3}, "(V, 3)");
+  m.V = m.verts.shape(0);
+  if (m.V == 0) bad("vertices", "the mesh is empty (need V >= 3 vertices)");
+  m.faces = face_array(faces, m.V);
+  m.F = m.faces.shape(0);
+  const double* X = m.verts.data();
+  const int64_t* f = m.faces.data();
+  for (int64_t k = 0; k < m.F; ++k) {
+    const auv::V3 a = auv::v3(X + 3 * f[3 * k]), b = auv::v3(X + 3 * f[3 * k + 1]),
+                  c = auv::v3(X + 3 * f[3 * k + 2]);
+    const auv::V3 cr = auv::cross(b - a, c - a);
+    const double L2 = auv::dot(cr, cr);
+    if (!(L2 > 0.0) || !std::isfinite(L2))
+      bad("faces", "triangle " + std::to_string(k) + " has zero area (or overflows)");
+  }
+  return m;
+}
+
+auv::Curves curve_array(const py::object& obj) {
+  F64 c = float_array(obj, "curves", {auv::kCurvesLen}, "(10,): cd[4], cl[4], v_eps, clamp");
+  const auv::Curves cv = auv::curves_from(c.data());
+  if (!(cv.v_eps > 0.0)) bad("curves", "v_eps (entry 8) must be > 0");
+  if (!(cv.clamp > 0.0 && cv.clamp < 1.0)) bad("curves", "clamp (entry 9) must be in (0, 1)");
+  return cv;
+}
+
+void check_finite_out(const double* p, py::ssize_t n, const char* what) {
+  for (py::ssize_t i = 0; i < n; ++i)
+    if (!std::isfinite(p[i]))
+      bad(what, "the result overflows (inputs too large for float64)");
+}
+
+py::tuple hydro_wrench(const py::object& vertices, const py::object& faces, const py::object& nu,
+                       const py::object& cg, const py::object& rho, const py::object& curves) {
+  Mesh m = mesh_arrays(vertices, faces);
+  F64 nu_a = float_array(nu, "nu", {6}, "(6,)");
+  F64 cg_a = float_array(cg, "cg", {3}, "(3,)");
+  const double rho_v = scalar(rho, "rho", 0.0, true, 1e6, "(0, 1e6] kg/m^3");
+  const auv::Curves cv = curve_array(curves);
+  F64 w({py::ssize_t(6)});
+  F64 Jnu({py::ssize_t(6), py::ssize_t(6)});
+  F64 Jv({py::ssize_t(6), py::ssize_t(m.V), py::ssize_t(3)});
+  F64 Jcg({py::ssize_t(6), py::ssize_t(3)});
+  double *pw = w.mutable_data(), *pnu = Jnu.mutable_data(), *pv = Jv.mutable_data(),
+         *pcg = Jcg.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    std::memset(pnu, 0, sizeof(double) * 36);
+    std::memset(pv, 0, sizeof(double) * 18 * m.V);
+    std::memset(pcg, 0, sizeof(double) * 18);
+    auv::hull_wrench<true>(m.verts.data(), m.V, m.faces.data(), m.F, nu_a.data(), cg_a.data(),
+                           rho_v, cv, pw, pnu, pv, pcg);
+  }
+  check_finite_out(pw, 6, "vertices");
+  check_finite_out(pnu, 36, "vertices");
+  check_finite_out(pv, Jv.size(), "vertices");
+  return py::make_tuple(w, Jnu, Jv, Jcg);
+}
+
+F64 hydro_wrench_value(const py::object& vertices, const py::object& faces, const py::object& nu,
+                       const py::object& cg, const py::object& rho, const py::object& curves) {
+  Mesh m = mesh_arrays(vertices, faces);
+  F64 nu_a = float_array(nu, "nu", {6}, "(6,)");
+  F64 cg_a = float_array(cg, "cg", {3}, "(3,)");
+  const double rho_v = scalar(rho, "rho", 0.0, true, 1e6, "(0, 1e6] kg/m^3");
+  const auv::Curves cv = curve_array(curves);
+  F64 w({py::ssize_t(6)});
+  double* pw = w.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    auv::hull_wrench<false>(m.verts.data(), m.V, m.faces.data(), m.F, nu_a.data(), cg_a.data(),
+                            rho_v, cv, pw, nullptr, nullptr, nullptr);
+  }
+  check_finite_out(pw, 6, "vertices");
+  return w;
+}
+
+// Keeps the validated arrays alive while auv::Body points into them.
+struct BodyHold {
+  Mesh mesh;
+  F64 tpos, tdir;
+  auv::Body body;
+};
+
+void check_symmetric(const double* A, int n, const char* name) {
+  double scale = 0;
+  for (int i = 0; i < n * n; ++i) scale = std::fmax(scale, std::fabs(A[i]));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < i; ++j)
+      if (std::fabs(A[i * n + j] - A[j * n + i]) > 1e-9 * scale + 1e-300)
+        bad(name, "must be symmetric");
+}
+
+void build_body(BodyHold& h, const py::object& mass, const py::object& inertia,
+                const py::object& added_mass, const py::object& cg, const py::object& cb,
+                const py::object& volume, const py::object& rho, const py::object& g,
+                const py::object& vertices, const py::object& faces, const py::object& curves,
+                const py::object& thruster_pos, const py::object& thruster_dir) {
+  auv::Body& b = h.body;
+  const double m = scalar(mass, "mass", 0.0, true, 1e9, "(0, 1e9] kg");
+  F64 I = float_array(inertia, "inertia", {3, 3}, "(3, 3)");
+  F64 MA = float_array(added_mass, "added_mass", {6, 6}, "(6, 6)");
+  check_symmetric(I.data(), 3, "inertia");
+  check_symmetric(MA.data(), 6, "added_mass");
+  auv::mass_matrix(m, I.data(), MA.data(), b.M);
+  if (!auv::spd_inverse6(b.M, b.Minv))
+    bad("added_mass", "M = M_RB + M_A must be symmetric positive definite");
+  F64 cg_a = float_array(cg, "cg", {3}, "(3,)");
+  F64 cb_a = float_array(cb, "cb", {3}, "(3,)");
+  b.cg = auv::v3(cg_a.data());
+  b.cb = auv::v3(cb_a.data());
+  const double vol = scalar(volume, "volume", 0.0, false, 1e9, "[0, 1e9] m^3");
+  b.rho = scalar(rho, "rho", 0.0, true, 1e6, "(0, 1e6] kg/m^3");
+  const double gv = scalar(g, "g", 0.0, false, 1e3, "[0, 1e3] m/s^2");
+  b.W = m * gv;
+  b.B = b.rho * gv * vol;
+  h.mesh = mesh_arrays(vertices, faces);
+  b.verts = h.mesh.verts.data();
+  b.V = h.mesh.V;
+  b.faces = h.mesh.faces.data();
+  b.F = h.mesh.F;
+  b.curves = curve_array(curves);
+  h.tpos = float_array(thruster_pos, "thruster_pos", {-1, 3}, "(T, 3)");
+  h.tdir = float_array(thruster_dir, "thruster_dir", {-1, 3}, "(T, 3)");
+  if (h.tdir.shape(0) != h.tpos.shape(0))
+    bad("thruster_dir", "must have the same number of rows as thruster_pos");
+  b.T = h.tpos.shape(0);
+  b.tpos = h.tpos.data();
+  b.tdir = h.tdir.data();
+}
+
+F64 state_array(const py::object& state, const char* name) {
+  F64 s = float_array(state, name, {12}, "(12,): x[3], Phi[3], v_B[3], Omega[3]");
+  if (!(std::fabs(std::cos(s.data()[4])) > 1e-9))
+    bad(name, "pitch (entry 4) must be away from +-pi/2 (Euler singularity)");
+  return s;
+}
+
+#define BODY_ARGS                                                                       \
+  const py::object &mass, const py::object &inertia, const py::object &added_mass,      \
+      const py::object &cg, const py::object &cb, const py::object &volume,             \
+      const py::object &rho, const py::object &g, const py::object &vertices,           \
+      const py::object &faces, const py::object &curves, const py::object &thruster_pos, \
+      const py::object &thruster_dir
+#define BODY_CALL \
+  mass, inertia, added_mass, cg, cb, volume, rho, g, vertices, faces, curves, thruster_pos, thruster_dir
+
+F64 state_derivative(const py::object& state, const py::object& thrusts, BODY_ARGS) {
+  BodyHold h;
+  build_body(h, BODY_CALL);
+  F64 s = state_array(state, "state");
+  F64 a = float_array(thrusts, "thrusts", {h.body.T}, "(T,)");
+  F64 out({py::ssize_t(12)});
+  double* po = out.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    auv::state_derivative(h.body, s.data(), a.data(), po);
+  }
+  check_finite_out(po, 12, "state");
+  return out;
+}
+
+F64 rk4_step(const py::object& state, const py::object& thrusts, const py::object& dt,
+             BODY_ARGS) {
+  BodyHold h;
+  build_body(h, BODY_CALL);
+  F64 s = state_array(state, "state");
+  F64 a = float_array(thrusts, "thrusts", {h.body.T}, "(T,)");
+  const double dtv = scalar(dt, "dt", 0.0, true, 1e4, "(0, 1e4] s");
+  F64 out({py::ssize_t(12)});
+  double* po = out.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    auv::rk4_step(h.body, s.data(), a.data(), dtv, po);
+  }
+  return out;
+}
+
+F64 rollout(const py::object& state0, const py::object& thrusts, const py::object& dt,
+            const py::object& n_steps, BODY_ARGS) {
+  BodyHold h;
+  build_body(h, BODY_CALL);
+  F64 s = state_array(state0, "state0");
+  const double dtv = scalar(dt, "dt", 0.0, true, 1e4, "(0, 1e4] s");
+  const double nd = scalar(n_steps, "n_steps", 0.0, false, 2e6, "[0, 2000000] (an integer)");
+  if (nd != std::floor(nd)) bad("n_steps", "must be an integer in [0, 2000000]");
+  const int64_t N = static_cast<int64_t>(nd);
+  py::array raw = py::array::ensure(thrusts);
+  if (!raw) {
+    PyErr_Clear();
+    bad("thrusts", "must be a float array of shape (T,) or (n_steps, T)");
+  }
+  const bool per_step = raw.ndim() == 2;
+  F64 a = per_step ? float_array(thrusts, "thrusts", {N, h.body.T}, "(n_steps, T)")
+                   : float_array(thrusts, "thrusts", {h.body.T}, "(T,) or (n_steps, T)");
+  F64 out({py::ssize_t(N + 1), py::ssize_t(12)});
+  double* po = out.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    auv::rollout(h.body, s.data(), a.data(), per_step, dtv, N, po);
+  }
+  return out;
+}
+
+F64 mass_matrix(const py::object& mass, const py::object& inertia, const py::object& added_mass) {
+  const double m = scalar(mass, "mass", 0.0, true, 1e9, "(0, 1e9] kg");
+  F64 I = float_array(inertia, "inertia", {3, 3}, "(3, 3)");
+  F64 MA = float_array(added_mass, "added_mass", {6, 6}, "(6, 6)");
+  F64 out({py::ssize_t(6), py::ssize_t(6)});
+  auv::mass_matrix(m, I.data(), MA.data(), out.mutable_data());
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_native, m) {
+  m.doc() = "auvfleet native simulator: hull hydrodynamics with hand-derived Jacobians, "
+            "rigid-body dynamics and RK4 rollouts (NumPy float64 in and out).";
+  m.attr("CURVES_LEN") = auv::kCurvesLen;
+  m.def("hydro_wrench", &hydro_wrench, py::arg("vertices"), py::arg("faces"), py::arg("nu"),
+        py::arg("cg"), py::arg("rho"), py::arg("curves"),
+        "Hull wrench (6) and its Jacobians: (wrench[6], J_nu[6,6], J_vertices[6,V,3], J_cg[6,3]).");
+  m.def("hydro_wrench_value", &hydro_wrench_value, py::arg("vertices"), py::arg("faces"),
+        py::arg("nu"), py::arg("cg"), py::arg("rho"), py::arg("curves"),
+        "Hull wrench (6) only.");
+  m.def("mass_matrix", &mass_matrix, py::arg("mass"), py::arg("inertia"), py::arg("added_mass"),
+        "M = M_RB + M_A at the CG (6x6).");
+#define BODY_PYARGS                                                                          \
+  py::arg("mass"), py::arg("inertia"), py::arg("added_mass"), py::arg("cg"), py::arg("cb"),  \
+      py::arg("volume"), py::arg("rho"), py::arg("g"), py::arg("vertices"), py::arg("faces"), \
+      py::arg("curves"), py::arg("thruster_pos"), py::arg("thruster_dir")
+  m.def("state_derivative", &state_derivative, py::arg("state"), py::arg("thrusts"), BODY_PYARGS,
+        "s_dot = M(s, a, G, theta), eq. (12).");
+  m.def("rk4_step", &rk4_step, py::arg("state"), py::arg("thrusts"), py::arg("dt"), BODY_PYARGS,
+        "One RK4 step.");
+  m.def("rollout", &rollout, py::arg("state0"), py::arg("thrusts"), py::arg("dt"),
+        py::arg("n_steps"), BODY_PYARGS,
+        "n_steps RK4 steps from state0; thrusts [T] (held) or [n_steps, T]; returns [n_steps+1, 12].");
+}

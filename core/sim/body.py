@@ -1,0 +1,130 @@
+"""The rigid body the simulator integrates: mass properties, hull mesh, thrusters.
+
+All positions (mesh vertices, CG, CB, thruster positions) are in design
+coordinates (body axes x forward, y starboard, z down; nose tip at x = 0).
+`inertia` is about the CG and `added_mass` is expressed at the CG in body axes.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from core.errors import InputError
+from core.sim.curves import PAPER, DragCurves
+
+G_STANDARD = 9.81
+
+
+def _array(name: str, x: Any, shape: tuple[int | None, ...]) -> np.ndarray:
+    try:
+        if hasattr(x, "detach"):
+            x = x.detach().cpu().numpy()
+        a = np.array(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(name, f"must be a float array of shape {shape}") from None
+    if a.ndim != len(shape) or any(s is not None and a.shape[i] != s for i, s in enumerate(shape)):
+        raise InputError(name, f"must have shape {tuple('N' if s is None else s for s in shape)}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(name, "must be finite (no NaN or inf)")
+    a.setflags(write=False)
+    return a
+
+
+def _scalar(name: str, x: Any, lo: float, hi: float, *, open_lo: bool) -> float:
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        raise InputError(name, f"must be a number in {'(' if open_lo else '['}{lo}, {hi}]") from None
+    if not np.isfinite(v) or v > hi or (v <= lo if open_lo else v < lo):
+        raise InputError(name, f"must be in {'(' if open_lo else '['}{lo}, {hi}], got {v}")
+    return v
+
+
+@dataclass(frozen=True, eq=False)
+class RigidBody:
+    """A vehicle as the dynamics sees it (float64 NumPy arrays, read-only)."""
+
+    mass: float
+    inertia: np.ndarray  # [3,3] about the CG
+    added_mass: np.ndarray  # [6,6] at the CG
+    cg: np.ndarray  # [3]
+    cb: np.ndarray  # [3]
+    volume: float  # displaced volume (m^3)
+    vertices: np.ndarray  # [V,3]
+    faces: np.ndarray  # [F,3] int64
+    thruster_pos: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # [T,3]
+    thruster_dir: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # [T,3] unit
+    rho: float = 1027.0
+    g: float = G_STANDARD
+    curves: DragCurves = PAPER
+
+    def __post_init__(self) -> None:
+        s = object.__setattr__
+        s(self, "mass", _scalar("mass", self.mass, 0.0, 1e9, open_lo=True))
+        s(self, "volume", _scalar("volume", self.volume, 0.0, 1e9, open_lo=False))
+        s(self, "rho", _scalar("rho", self.rho, 0.0, 1e6, open_lo=True))
+        s(self, "g", _scalar("g", self.g, 0.0, 1e3, open_lo=False))
+        s(self, "inertia", _array("inertia", self.inertia, (3, 3)))
+        s(self, "added_mass", _array("added_mass", self.added_mass, (6, 6)))
+        s(self, "cg", _array("cg", self.cg, (3,)))
+        s(self, "cb", _array("cb", self.cb, (3,)))
+        s(self, "vertices", _array("vertices", self.vertices, (None, 3)))
+        s(self, "thruster_pos", _array("thruster_pos", self.thruster_pos, (None, 3)))
+        s(self, "thruster_dir", _array("thruster_dir", self.thruster_dir, (None, 3)))
+        if not isinstance(self.curves, DragCurves):
+            raise InputError("curves", "must be a DragCurves (see core.sim.curves)")
+        faces = np.asarray(self.faces)
+        if faces.ndim != 2 or faces.shape[1] != 3 or faces.shape[0] == 0:
+            raise InputError("faces", f"must have shape (F, 3) with F >= 1, got {faces.shape}")
+        if faces.dtype.kind not in "iu":
+            raise InputError("faces", "must be an integer array")
+        faces = faces.astype(np.int64)
+        if faces.min() < 0 or faces.max() >= len(self.vertices):
+            raise InputError("faces", f"vertex indices must be in [0, {len(self.vertices)})")
+        faces.setflags(write=False)
+        s(self, "faces", faces)
+        if len(self.thruster_pos) != len(self.thruster_dir):
+            raise InputError("thruster_dir", "needs one row per thruster_pos row")
+        if len(self.thruster_dir) and not np.allclose(np.linalg.norm(self.thruster_dir, axis=1), 1.0, atol=1e-9):
+            raise InputError("thruster_dir", "rows must be unit vectors")
+        if not np.allclose(self.inertia, self.inertia.T, rtol=0, atol=1e-9 * np.abs(self.inertia).max()):
+            raise InputError("inertia", "must be symmetric")
+        if not np.allclose(self.added_mass, self.added_mass.T, rtol=0, atol=1e-9 * max(np.abs(self.added_mass).max(), 1e-300)):
+            raise InputError("added_mass", "must be symmetric")
+        try:
+            np.linalg.cholesky(self.mass_matrix())
+        except np.linalg.LinAlgError:
+            raise InputError("added_mass", "M = M_RB + M_A must be positive definite") from None
+
+    @property
+    def n_thrusters(self) -> int:
+        return len(self.thruster_pos)
+
+    def mass_matrix(self) -> np.ndarray:
+        """M = M_RB + M_A at the CG, with M_RB = diag(m, m, m) ⊕ I_cg."""
+        m = np.zeros((6, 6))
+        m[:3, :3] = self.mass * np.eye(3)
+        m[3:, 3:] = self.inertia
+        return m + self.added_mass
+
+    def native_args(self) -> dict[str, Any]:
+        """Keyword arguments of the extension's dynamics functions."""
+        return dict(mass=self.mass, inertia=self.inertia, added_mass=self.added_mass, cg=self.cg,
+                    cb=self.cb, volume=self.volume, rho=self.rho, g=self.g, vertices=self.vertices,
+                    faces=self.faces, curves=self.curves.as_array(), thruster_pos=self.thruster_pos,
+                    thruster_dir=self.thruster_dir)
+
+    @classmethod
+    def from_vehicle(cls, vehicle: Any, *, rho: float, curves: DragCurves = PAPER,
+                     g: float = G_STANDARD) -> RigidBody:
+        """From a `core.geometry.vehicle.Vehicle` (torch tensors, see docs/internals.md)."""
+        def np_(x: Any) -> np.ndarray:
+            return x.detach().cpu().numpy() if hasattr(x, "detach") else np.asarray(x)
+
+        return cls(mass=float(vehicle.mass), inertia=np_(vehicle.inertia), added_mass=np_(vehicle.added_mass),
+                   cg=np_(vehicle.cg), cb=np_(vehicle.cb), volume=float(vehicle.volume),
+                   vertices=np_(vehicle.vertices), faces=np.asarray(vehicle.faces),
+                   thruster_pos=np_(vehicle.thruster_pos).reshape(-1, 3),
+                   thruster_dir=np_(vehicle.thruster_dir).reshape(-1, 3), rho=rho, g=g, curves=curves)

@@ -1,0 +1,98 @@
+"""Hull hydrodynamic wrench (paper eqs. 6–11) as a differentiable torch function.
+
+The forward pass and every derivative come from the C++ extension
+(`core.sim._native.hydro_wrench`, hand-derived Jacobians); backward contracts
+the incoming gradient with those Jacobians, so gradients flow to θ through
+vertices = W @ corners(θ), to ν and to the CG. The wrench is linear in ρ, so
+∂w/∂ρ = w/ρ.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+from core.errors import InputError
+from core.sim import _native
+from core.sim.curves import PAPER, DragCurves
+
+Tensor = torch.Tensor
+
+
+def _native_call(fn: Any, *args: Any) -> Any:
+    try:
+        return fn(*args)
+    except ValueError as exc:  # the extension names the argument: "<field>: <message>"
+        field, _, msg = str(exc).partition(": ")
+        raise InputError(field, msg) from None
+
+
+def _np(x: Any) -> np.ndarray:
+    if isinstance(x, Tensor):
+        return x.detach().to(dtype=torch.float64, device="cpu").contiguous().numpy()
+    return x
+
+
+class HydroWrench(torch.autograd.Function):
+    """(vertices[V,3], nu[6], cg[3], rho) -> wrench[6]; faces and curves are constants."""
+
+    @staticmethod
+    def forward(ctx: Any, vertices: Tensor, nu: Tensor, cg: Tensor, rho: Tensor,
+                faces: np.ndarray, curves: np.ndarray) -> Tensor:
+        w, j_nu, j_v, j_cg = _native_call(_native.hydro_wrench, _np(vertices), faces, _np(nu), _np(cg),
+                                          float(rho), curves)
+        out = torch.from_numpy(w)
+        ctx.save_for_backward(torch.from_numpy(j_nu), torch.from_numpy(j_v), torch.from_numpy(j_cg), out, rho)
+        ctx.dtypes = (vertices.dtype, nu.dtype, cg.dtype, rho.dtype)
+        return out
+
+    @staticmethod
+    @torch.autograd.function.once_differentiable
+    def backward(ctx: Any, grad: Tensor) -> tuple[Tensor | None, ...]:
+        j_nu, j_v, j_cg, w, rho = ctx.saved_tensors
+        g = grad.to(torch.float64)
+        dv = dn = dc = dr = None
+        if ctx.needs_input_grad[0]:
+            dv = torch.tensordot(g, j_v, dims=1).to(ctx.dtypes[0])  # Σ_i g_i ∂w_i/∂X
+        if ctx.needs_input_grad[1]:
+            dn = (g @ j_nu).to(ctx.dtypes[1])
+        if ctx.needs_input_grad[2]:
+            dc = (g @ j_cg).to(ctx.dtypes[2])
+        if ctx.needs_input_grad[3]:
+            dr = ((g @ w) / rho.to(torch.float64)).to(ctx.dtypes[3])
+        return dv, dn, dc, dr, None, None
+
+
+def _tensor(name: str, x: Any) -> Tensor:
+    if isinstance(x, Tensor):
+        return x
+    try:
+        return torch.as_tensor(np.asarray(x, dtype=np.float64))
+    except (TypeError, ValueError):
+        raise InputError(name, "must be a real number or float array") from None
+
+
+def hydro_wrench(vertices: Any, faces: Any, nu: Any, cg: Any, rho: float | Tensor = 1027.0,
+                 curves: DragCurves = PAPER) -> Tensor:
+    """Hull wrench (F_H, τ_H), body axes, about the CG; float64 Tensor[6], differentiable.
+
+    vertices [V,3] and cg [3] in design coordinates; nu = (v_B, Ω) [6]; faces [F,3] int.
+    """
+    if not isinstance(curves, DragCurves):
+        raise InputError("curves", "must be a DragCurves (core.sim.curves)")
+    if isinstance(faces, Tensor):
+        faces = faces.detach().cpu().numpy()
+    faces = np.asarray(faces)
+    rho_t = _tensor("rho", rho)
+    if rho_t.numel() != 1:
+        raise InputError("rho", "must be a scalar in (0, 1e6] kg/m^3")
+    return HydroWrench.apply(_tensor("vertices", vertices), _tensor("nu", nu), _tensor("cg", cg),
+                             rho_t.reshape(()), faces, curves.as_array())
+
+
+def hydro_wrench_jacobians(vertices: Any, faces: Any, nu: Any, cg: Any, rho: float = 1027.0,
+                           curves: DragCurves = PAPER) -> tuple[np.ndarray, ...]:
+    """(wrench[6], J_nu[6,6], J_vertices[6,V,3], J_cg[6,3]) as NumPy, InputError on bad input."""
+    return _native_call(_native.hydro_wrench, _np(vertices), _np(faces), _np(nu), _np(cg), _np(rho),
+                        curves.as_array())

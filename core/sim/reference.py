@@ -1,0 +1,144 @@
+"""Pure-torch reference of the hull hydrodynamics and the rigid-body dynamics.
+
+An independent implementation of the same equations as the C++ extension
+(core/sim/native), vectorised over faces and differentiated by autograd. It is
+the ground truth in tests and the baseline in benchmarks; it never calls the
+extension. Conventions: see core/sim/native/hydro.hpp and dynamics.hpp, and
+DESIGN.md §5.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import torch
+
+from core.sim.body import RigidBody
+from core.sim.curves import DragCurves
+
+Tensor = torch.Tensor
+
+
+def _t(x: Any) -> Tensor:
+    return x if isinstance(x, Tensor) else torch.as_tensor(np.asarray(x), dtype=torch.float64)
+
+
+def _bernstein3(b: Tensor, t: Tensor) -> Tensor:
+    s = 1 - t
+    return b[0] * s**3 + 3 * b[1] * t * s**2 + 3 * b[2] * t**2 * s + b[3] * t**3
+
+
+def hydro_wrench(vertices: Tensor, faces: Any, nu: Tensor, cg: Tensor, rho: float | Tensor,
+                 curves: DragCurves | Tensor | np.ndarray) -> Tensor:
+    """Hull wrench (F_H, τ_H) in body axes about the CG, eqs. (6)–(11); float64 [6]."""
+    c = _t(curves.as_array() if isinstance(curves, DragCurves) else curves)
+    cd, cl, v_eps, clamp = c[0:4], c[4:8], c[8], c[9]
+    x, nu, cg = _t(vertices), _t(nu), _t(cg)
+    f = torch.as_tensor(np.asarray(faces), dtype=torch.long)
+    a, b, cc = x[f[:, 0]], x[f[:, 1]], x[f[:, 2]]
+    cr = torch.linalg.cross(b - a, cc - a, dim=1)
+    twice_area = torch.linalg.vector_norm(cr, dim=1)
+    area = 0.5 * twice_area
+    n = cr / twice_area[:, None]
+    r = (a + b + cc) / 3 - cg  # x_rel
+    v, w = nu[:3], nu[3:]
+    u = -(v + torch.linalg.cross(w.expand_as(r), r, dim=1))  # v_rel, v_fluid = 0
+    s2 = (u * u).sum(1)
+    d = u / torch.sqrt(s2 + v_eps**2)[:, None]
+    phi_hat = -(2 / math.pi) * torch.asin((1 - clamp) * (n * d).sum(1))  # (acos(n·d) − π/2)/(π/2)
+    c_d = _bernstein3(cd, phi_hat.abs())  # eq. (8)
+    c_l = _bernstein3(cl, phi_hat)  # eq. (9)
+    k = 0.5 * rho * area * s2
+    force = k[:, None] * (c_d[:, None] * d - c_l[:, None] * n)  # eqs. (6)+(7)
+    moment = torch.linalg.cross(r, force, dim=1)  # eq. (11)
+    return torch.cat([force.sum(0), moment.sum(0)])  # eq. (10)
+
+
+def rotation_zyx(phi: Tensor, theta: Tensor, psi: Tensor) -> Tensor:
+    """R(Φ) = Rz(ψ) Ry(θ) Rx(φ), body → NED."""
+    one, zero = torch.ones_like(phi), torch.zeros_like(phi)
+    rx = torch.stack([one, zero, zero, zero, phi.cos(), -phi.sin(), zero, phi.sin(), phi.cos()]).reshape(3, 3)
+    ry = torch.stack([theta.cos(), zero, theta.sin(), zero, one, zero, -theta.sin(), zero, theta.cos()]).reshape(3, 3)
+    rz = torch.stack([psi.cos(), -psi.sin(), zero, psi.sin(), psi.cos(), zero, zero, zero, one]).reshape(3, 3)
+    return rz @ ry @ rx
+
+
+def euler_rate_matrix(phi: Tensor, theta: Tensor) -> Tensor:
+    """T(Φ) with Φ̇ = T(Φ) Ω (Fossen, zyx)."""
+    one, zero = torch.ones_like(phi), torch.zeros_like(phi)
+    sf, cf, ct, tt = phi.sin(), phi.cos(), theta.cos(), theta.tan()
+    return torch.stack([one, sf * tt, cf * tt, zero, cf, -sf, zero, sf / ct, cf / ct]).reshape(3, 3)
+
+
+def mass_matrix(body: RigidBody) -> Tensor:
+    """M = M_RB + M_A, M_RB = blockdiag(m I₃, I_cg)."""
+    m_rb = torch.block_diag(body.mass * torch.eye(3, dtype=torch.float64), _t(body.inertia))
+    return m_rb + _t(body.added_mass)
+
+
+def coriolis(m: Tensor, nu: Tensor) -> Tensor:
+    """C(ν) from M by Fossen's momentum construction."""
+    p = m @ nu
+
+    def skew(x: Tensor) -> Tensor:
+        z = torch.zeros((), dtype=x.dtype)
+        return torch.stack([z, -x[2], x[1], x[2], z, -x[0], -x[1], x[0], z]).reshape(3, 3)
+
+    s1, s2 = skew(p[:3]), skew(p[3:])
+    zero = torch.zeros(3, 3, dtype=torch.float64)
+    return torch.cat([torch.cat([zero, -s1], 1), torch.cat([-s1, -s2], 1)], 0)
+
+
+def restoring(body: RigidBody, phi: Tensor, theta: Tensor) -> Tensor:
+    """Gravity at the CG and buoyancy at the CB in body axes (z down), on the right-hand side."""
+    weight = body.mass * body.g
+    buoy = body.rho * body.g * body.volume
+    ez = torch.stack([-theta.sin(), theta.cos() * phi.sin(), theta.cos() * phi.cos()])  # R^T e_z
+    f = (weight - buoy) * ez
+    moment = torch.linalg.cross(_t(body.cb - body.cg), -buoy * ez, dim=0)
+    return torch.cat([f, moment])
+
+
+def thrust_wrench(body: RigidBody, thrusts: Tensor) -> Tensor:
+    """Σ a_i (dir_i, (pos_i − cg) × dir_i)."""
+    d = _t(body.thruster_dir)
+    arm = _t(body.thruster_pos) - _t(body.cg)
+    f = thrusts[:, None] * d
+    return torch.cat([f.sum(0), torch.linalg.cross(arm, f, dim=1).sum(0)])
+
+
+def state_derivative(body: RigidBody, state: Tensor, thrusts: Tensor) -> Tensor:
+    """ṡ = M(s, a, G, θ), eq. (12), with M ν̇ + C(ν)ν = τ + F_hydro + g(Φ) (eq. 5)."""
+    state, thrusts = _t(state), _t(thrusts)
+    phi, theta, psi = state[3], state[4], state[5]
+    v, w = state[6:9], state[9:12]
+    nu = state[6:12]
+    m = mass_matrix(body)
+    tau = (thrust_wrench(body, thrusts)
+           + hydro_wrench(_t(body.vertices), body.faces, nu, _t(body.cg), body.rho, body.curves)
+           + restoring(body, phi, theta)
+           - coriolis(m, nu) @ nu)
+    nu_dot = torch.linalg.solve(m, tau)
+    x_dot = rotation_zyx(phi, theta, psi) @ v
+    phi_dot = euler_rate_matrix(phi, theta) @ w
+    return torch.cat([x_dot, phi_dot, nu_dot])
+
+
+def rk4_step(body: RigidBody, state: Tensor, thrusts: Tensor, dt: float) -> Tensor:
+    state, thrusts = _t(state), _t(thrusts)
+    k1 = state_derivative(body, state, thrusts)
+    k2 = state_derivative(body, state + 0.5 * dt * k1, thrusts)
+    k3 = state_derivative(body, state + 0.5 * dt * k2, thrusts)
+    k4 = state_derivative(body, state + dt * k3, thrusts)
+    return state + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def rollout(body: RigidBody, state0: Tensor, thrusts: Tensor, dt: float, n_steps: int) -> Tensor:
+    """[n_steps + 1, 12]; thrusts [T] held, or [n_steps, T]."""
+    thrusts = _t(thrusts)
+    states = [_t(state0)]
+    for k in range(n_steps):
+        a = thrusts[k] if thrusts.ndim == 2 else thrusts
+        states.append(rk4_step(body, states[-1], a, dt))
+    return torch.stack(states)
