@@ -1,0 +1,375 @@
+"""A design: the grammar graph G plus its continuous parameters θ (paper §II)."""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field, replace
+from typing import Any, Iterable, Mapping
+
+from core.catalog import Catalog, load_catalog
+from core.errors import InputError
+from core.geometry.topology import BatterySpec, BaySpec, HullTopology, SegmentSpec, ThrusterSpec
+from core.grammar.canonical import topology_hash
+from core.grammar.derivation import Builder, Step, check_complete
+from core.grammar.errors import GrammarError
+from core.grammar.graph import DesignGraph, Edge, Node
+from core.grammar.rules import EDGE_KINDS, Grammar, default_grammar, load_grammar
+
+JSON_FORMAT = "auvfleet.design/1"
+
+
+def resolve(grammar: Grammar | None, catalog: Catalog | None) -> tuple[Grammar, Catalog]:
+    """Defaults: the packaged rules and catalog; a given catalog re-checks the rules."""
+    if catalog is None:
+        catalog = load_catalog()
+        return (grammar or default_grammar()), catalog
+    return (grammar or load_grammar(catalog=catalog)), catalog
+
+
+@dataclass(frozen=True)
+class Design:
+    """Immutable: every operation returns a new Design.
+
+    `steps` is the derivation that produced `graph` (empty for a graph given directly);
+    `theta_items` the validated θ in layout order, or None.
+    """
+
+    graph: DesignGraph
+    steps: tuple[Step, ...] = ()
+    theta_items: tuple[tuple[str, float], ...] | None = None
+    grammar: Grammar = field(default=None, compare=False, repr=False)  # type: ignore[assignment]
+    catalog: Catalog = field(default=None, compare=False, repr=False)  # type: ignore[assignment]
+
+    # ---- construction ---------------------------------------------------------
+    @classmethod
+    def start(cls, grammar: Grammar | None = None, catalog: Catalog | None = None) -> "Design":
+        """The axiom: one node 0 holding the start symbol."""
+        g, c = resolve(grammar, catalog)
+        return cls(Builder(g).freeze(), (), None, g, c)
+
+    def apply(self, rule_name: str, node_id: int) -> "Design":
+        """Apply one rule at one node (GrammarError naming both if it does not match)."""
+        rule = self.grammar.rule(rule_name, node_id)
+        b = Builder(self.grammar, self.graph)
+        b.apply(rule, node_id)
+        return replace(self, graph=b.freeze(), steps=self.steps + ((rule_name, node_id),), theta_items=None)
+
+    def applicable(self) -> list[tuple[str, int]]:
+        """Every (rule_name, node_id) that can be applied now."""
+        return Builder(self.grammar, self.graph).applicable()
+
+    @property
+    def is_complete(self) -> bool:
+        try:
+            self.finalize()
+        except GrammarError:
+            return False
+        return True
+
+    def finalize(self) -> "Design":
+        """Check completeness: no non-terminal left, grammar limits met, graph well formed."""
+        check_complete(self.grammar, self.graph, self.steps)
+        self._topology_unchecked()
+        return self
+
+    # ---- θ --------------------------------------------------------------------
+    @property
+    def theta(self) -> dict[str, float] | None:
+        return None if self.theta_items is None else dict(self.theta_items)
+
+    def with_theta(self, theta: Mapping[str, Any]) -> "Design":
+        """A copy holding θ, validated against this topology's parameter layout."""
+        from core.grammar.params import validate_theta
+
+        checked = validate_theta(self, theta, self.catalog)
+        return replace(self, theta_items=tuple(checked.items()))
+
+    def with_default_theta(self) -> "Design":
+        from core.grammar.params import default_theta
+
+        return self.with_theta(default_theta(self, self.catalog))
+
+    # ---- views ----------------------------------------------------------------
+    def topology_hash(self) -> str:
+        return topology_hash(self.graph)
+
+    def topology(self) -> HullTopology:
+        """The static shape for the geometry; contents of each segment in canonical order."""
+        self.finalize()
+        return self._topology_unchecked()
+
+    def _topology_unchecked(self) -> HullTopology:
+        return _topology(self.graph, self.catalog)
+
+    def explain(self) -> str:
+        """A one-line summary, e.g. 'nose, 2 × hull, 3 × battery, bay, tail, main thruster t200'."""
+        g = self.graph
+        count = Counter(n.symbol for n in g.nodes)
+        mirror_second = {max(e.src, e.dst) for e in g.edges if e.kind == "mirror"}
+
+        def times(k: int, what: str) -> str:
+            return what if k == 1 else f"{k} × {what}"
+
+        parts = []
+        for sym in ("nose", "hull", "battery", "bay", "tail"):
+            if count[sym]:
+                parts.append(times(count[sym], sym))
+        mains = [n for n in g.nodes if n.symbol == "thruster" and n.attr("main")]
+        parts += [f"main thruster {n.model}" for n in mains]
+        extras: Counter = Counter()
+        for n in g.nodes:
+            if n.symbol == "thruster" and not n.attr("main") and n.id not in mirror_second:
+                kind = "mirrored pair" if n.attr("mirrored") else "single thruster"
+                extras[f"{kind} {n.model} (vertical-capable)"] += 1
+        parts += [times(k, what) for what, k in sorted(extras.items())]
+        pending = [n.symbol for n in g.nodes if not n.terminal]
+        if pending:
+            parts.append("pending " + " ".join(pending))
+        return ", ".join(parts)
+
+    def derivation_text(self) -> str:
+        """The derivation, one rule per line with the rule's description."""
+        lines = []
+        for i, (name, nid) in enumerate(self.steps, 1):
+            r = self.grammar.rule(name)
+            lines.append(f"{i}. {name} at node {nid}: {r.lhs} → {r.rhs_text()} ({r.description})")
+        return "\n".join(lines)
+
+    def mirrored(self) -> "Design":
+        """The mirror image (y → −y): port and starboard swapped. Not derivable as is, so
+        the copy carries no derivation steps."""
+        swap = {"port": "starboard", "starboard": "port"}
+        nodes = tuple(
+            replace(n, attrs=tuple((k, swap.get(v, v) if k == "side" else v) for k, v in n.attrs))
+            for n in self.graph.nodes
+        )
+        return replace(self, graph=replace(self.graph, nodes=nodes), steps=())
+
+    # ---- JSON -----------------------------------------------------------------
+    def to_json(self) -> dict:
+        """Graph, component models, derivation and θ (plus derived hash and summary)."""
+        return {
+            "format": JSON_FORMAT,
+            "nodes": [n.to_json() for n in self.graph.nodes],
+            "edges": [e.to_json() for e in self.graph.edges],
+            "next_id": self.graph.next_id,
+            "derivation": [[r, n] for r, n in self.steps],
+            "theta": self.theta,
+            "topology_hash": self.topology_hash(),
+            "explanation": self.explain(),
+            "grammar_version": self.grammar.version,
+            "catalog_version": self.catalog.version,
+        }
+
+    @classmethod
+    def from_json(
+        cls, data: Mapping[str, Any], grammar: Grammar | None = None, catalog: Catalog | None = None
+    ) -> "Design":
+        """Inverse of to_json. Keys it does not own (hash, metrics, candidate, …) are ignored.
+
+        With a derivation the graph is re-derived and must match; without one it must
+        be a complete, well-formed design.
+        """
+        g, c = resolve(grammar, catalog)
+        if not isinstance(data, Mapping):
+            raise InputError("design", "must be a JSON object")
+        fmt = data.get("format", JSON_FORMAT)
+        if fmt != JSON_FORMAT:
+            raise InputError("format", f"{fmt!r} is not {JSON_FORMAT!r}")
+        graph = _graph_from_json(data)
+        steps = _steps_from_json(data.get("derivation") or [])
+        if steps:
+            derived = derive(steps, g, c)
+            if derived.graph != graph:
+                raise InputError("derivation", "the graph does not match its derivation")
+            design = derived
+        else:
+            design = cls(graph, (), None, g, c).finalize()
+        theta = data.get("theta")
+        if theta is not None:
+            if not isinstance(theta, Mapping):
+                raise InputError("theta", "must be an object of name: number")
+            design = design.with_theta(theta)
+        return design
+
+
+def derive(
+    steps: Iterable[Step], grammar: Grammar | None = None, catalog: Catalog | None = None
+) -> Design:
+    """The design a list of (rule_name, node_id) steps grows from the axiom."""
+    g, c = resolve(grammar, catalog)
+    b = Builder(g)
+    done = []
+    for step in steps:
+        try:
+            name, nid = step
+        except (TypeError, ValueError):
+            raise InputError("derivation", f"step {step!r} is not a (rule_name, node_id) pair") from None
+        if not isinstance(name, str) or isinstance(nid, bool) or not isinstance(nid, int):
+            raise InputError("derivation", f"step {step!r} is not a (rule_name, node_id) pair")
+        b.apply(g.rule(name, nid), nid)
+        done.append((name, nid))
+    return Design(b.freeze(), tuple(done), None, g, c)
+
+
+# ---- helpers ---------------------------------------------------------------------
+
+def _graph_from_json(data: Mapping[str, Any]) -> DesignGraph:
+    raw_nodes, raw_edges = data.get("nodes"), data.get("edges")
+    if not isinstance(raw_nodes, list) or not raw_nodes:
+        raise InputError("nodes", "must be a non-empty list")
+    if not isinstance(raw_edges, list):
+        raise InputError("edges", "must be a list")
+    nodes: dict[int, Node] = {}
+    for i, rn in enumerate(raw_nodes):
+        f = f"nodes[{i}]"
+        if not isinstance(rn, Mapping):
+            raise InputError(f, "must be an object {id, symbol, model, attrs}")
+        nid, sym, model, attrs = rn.get("id"), rn.get("symbol"), rn.get("model"), rn.get("attrs", {})
+        if isinstance(nid, bool) or not isinstance(nid, int) or nid < 0:
+            raise InputError(f"{f}.id", "must be an integer ≥ 0")
+        if nid in nodes:
+            raise InputError(f"{f}.id", f"duplicate node id {nid}")
+        if not isinstance(sym, str) or not sym:
+            raise InputError(f"{f}.symbol", "must be a non-empty string")
+        if model is not None and not isinstance(model, str):
+            raise InputError(f"{f}.model", "must be a string or null")
+        if not isinstance(attrs, Mapping) or not all(
+            isinstance(k, str) and isinstance(v, (bool, str)) for k, v in attrs.items()
+        ):
+            raise InputError(f"{f}.attrs", "must map names to booleans or strings")
+        nodes[nid] = Node(nid, sym, model, tuple(sorted(attrs.items())))
+    edges = set()
+    for i, re_ in enumerate(raw_edges):
+        f = f"edges[{i}]"
+        if not isinstance(re_, Mapping):
+            raise InputError(f, "must be an object {src, dst, kind}")
+        src, dst, kind = re_.get("src"), re_.get("dst"), re_.get("kind")
+        for name, v in (("src", src), ("dst", dst)):
+            if isinstance(v, bool) or not isinstance(v, int) or v not in nodes:
+                raise InputError(f"{f}.{name}", f"{v!r} is not a node id")
+        if kind not in EDGE_KINDS:
+            raise InputError(f"{f}.kind", f"{kind!r} is not one of {EDGE_KINDS}")
+        edges.add(Edge(src, dst, kind))
+    next_id = data.get("next_id", max(nodes) + 1)
+    if isinstance(next_id, bool) or not isinstance(next_id, int) or next_id <= max(nodes):
+        raise InputError("next_id", f"must be an integer > every node id ({max(nodes)})")
+    return DesignGraph(tuple(nodes[i] for i in sorted(nodes)), tuple(sorted(edges)), next_id)
+
+
+def _steps_from_json(raw: Any) -> list[Step]:
+    if not isinstance(raw, list):
+        raise InputError("derivation", "must be a list of [rule_name, node_id]")
+    steps = []
+    for i, s in enumerate(raw):
+        if (
+            not isinstance(s, (list, tuple)) or len(s) != 2 or not isinstance(s[0], str)
+            or isinstance(s[1], bool) or not isinstance(s[1], int)
+        ):
+            raise InputError(f"derivation[{i}]", f"{s!r} is not [rule_name, node_id]")
+        steps.append((s[0], s[1]))
+    return steps
+
+
+def _topology(graph: DesignGraph, catalog: Catalog) -> HullTopology:
+    """Walk the hull chain and check the graph is a well-formed vehicle."""
+    by_id = {n.id: n for n in graph.nodes}
+    out: dict[int, list[Edge]] = {}
+    inc: dict[int, list[Edge]] = {}
+    for e in graph.edges:
+        out.setdefault(e.src, []).append(e)
+        inc.setdefault(e.dst, []).append(e)
+
+    def bad(nid: int | None, msg: str) -> GrammarError:
+        return GrammarError(None, nid, msg)
+
+    roots = [n.id for n in graph.nodes if n.id not in inc]
+    if len(roots) != 1 or by_id[roots[0]].symbol != "nose":
+        raise bad(roots[0] if roots else None, f"the graph must have one root, the nose; roots: {roots}")
+    chain = [roots[0]]
+    while True:
+        nxt = [e.dst for e in out.get(chain[-1], []) if e.kind == "next"]
+        if len(nxt) > 1:
+            raise bad(chain[-1], "the hull chain branches")
+        if not nxt:
+            break
+        if nxt[0] in chain:
+            raise bad(nxt[0], "the hull chain has a loop")
+        chain.append(nxt[0])
+    kinds = [by_id[i].symbol for i in chain]
+    if kinds[-1] != "tail" or len(kinds) < 3 or any(k != "hull" for k in kinds[1:-1]):
+        raise bad(chain[-1], f"the hull chain must be nose, hull × H ≥ 1, tail; it is {kinds}")
+    segments = tuple(SegmentSpec(i, k) for i, k in zip(chain, kinds))  # type: ignore[arg-type]
+    seg_index = {nid: k for k, nid in enumerate(chain)}
+
+    reached = set(chain)
+    batteries, bays, thrusters = [], [], []
+    for k, sid in enumerate(chain):
+        for e in out.get(sid, []):
+            if e.kind == "next":
+                continue
+            n = by_id[e.dst]
+            reached.add(n.id)
+            if len(inc.get(n.id, [])) != 1 + sum(1 for x in inc[n.id] if x.kind == "mirror"):
+                raise bad(n.id, "a component must hang from exactly one segment")
+            where = kinds[k]
+            if n.symbol in ("battery", "bay"):
+                if e.kind != "contains" or where != "hull":
+                    raise bad(n.id, f"a {n.symbol} must be contained in a hull segment")
+                table = catalog.batteries if n.symbol == "battery" else catalog.bays
+                if n.model not in table:
+                    raise bad(n.id, f"{n.symbol} model {n.model!r} is not in the catalog {sorted(table)}")
+                (batteries if n.symbol == "battery" else bays).append((k, n.id, n.model))
+            elif n.symbol == "thruster":
+                if e.kind != "mount":
+                    raise bad(n.id, "a thruster must be mounted (edge kind 'mount')")
+                if n.model not in catalog.thrusters:
+                    raise bad(n.id, f"thruster model {n.model!r} is not in the catalog {sorted(catalog.thrusters)}")
+                thrusters.append((k, n))
+            else:
+                raise bad(n.id, f"{n.symbol!r} cannot hang from a {where}")
+    extra = sorted(set(by_id) - reached)
+    if extra:
+        raise bad(extra[0], f"nodes {extra} are not connected to the hull chain")
+    if len(bays) != 1:
+        raise bad(None, f"a design needs exactly one bay; it has {len(bays)}")
+
+    partner: dict[int, int] = {}
+    for e in graph.edges:
+        if e.kind == "mirror":
+            partner[e.src], partner[e.dst] = e.dst, e.src
+    specs = []
+    mains = 0
+    for k, n in thrusters:
+        if n.attr("main"):
+            mains += 1
+            if kinds[k] != "tail" or n.id in partner:
+                raise bad(n.id, "the main thruster must sit alone on the tail")
+            specs.append(ThrusterSpec(n.id, k, n.model, True, False))
+            continue
+        if kinds[k] != "hull":
+            raise bad(n.id, "an extra thruster must be mounted on a hull segment")
+        p = partner.get(n.id)
+        if p is None:
+            if n.attr("mirrored") or n.attr("side", "centre") != "centre":
+                raise bad(n.id, "a single thruster sits on the centre line (side centre, not mirrored)")
+            specs.append(ThrusterSpec(n.id, k, n.model, False, False))
+            continue
+        q = by_id[p]
+        if (
+            q.symbol != "thruster" or q.model != n.model or seg_index.get(
+                next((e.src for e in inc[p] if e.kind == "mount"), -1)) != k
+            or not (n.attr("mirrored") and q.attr("mirrored"))
+            or {n.attr("side"), q.attr("side")} != {"port", "starboard"}
+        ):
+            raise bad(n.id, f"nodes {n.id} and {p} are not a mirrored port/starboard pair of one model on one segment")
+        if n.id < p:
+            specs.append(ThrusterSpec(n.id, k, n.model, False, True))
+    if mains != 1:
+        raise bad(chain[-1], f"a design needs exactly one main thruster on the tail; it has {mains}")
+
+    return HullTopology(
+        segments=segments,
+        batteries=tuple(BatterySpec(nid, k, m) for k, nid, m in sorted(batteries)),
+        bay=BaySpec(bays[0][1], bays[0][0], bays[0][2]),
+        thrusters=tuple(sorted(specs, key=lambda s: (s.segment, s.node_id))),
+    )
