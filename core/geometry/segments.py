@@ -66,7 +66,9 @@ def ring_stations(kind: SegmentKind, n: int) -> np.ndarray:
     """
     i = np.arange(1, n + 1, dtype=np.float64)
     if kind == "nose":
-        return 1.0 - np.cos(0.5 * math.pi * i / n)  # fine near the tip
+        u = 1.0 - np.cos(0.5 * math.pi * i / n)  # fine near the tip
+        u[-1] = 1.0  # exactly on the interface
+        return u
     if kind == "hull":
         return i / n
     if kind == "tail":
@@ -88,7 +90,11 @@ def profile(kind: SegmentKind, u: np.ndarray) -> np.ndarray:
 def ring_points(u: float, rho: float, points_per_ring: int) -> np.ndarray:
     """Unit-cage coordinates (u, η, ζ) of one ring: η = ρ cos φ, ζ = ρ sin φ."""
     phi = 2.0 * math.pi * np.arange(points_per_ring) / points_per_ring
-    return np.stack([np.full_like(phi, u), rho * np.cos(phi), rho * np.sin(phi)], axis=1)
+    c, s = np.cos(phi), np.sin(phi)
+    for a in (c, s):  # exact 0 and ±1 where the angle is a multiple of π/2
+        a[np.abs(a) < 1e-12] = 0.0
+        a[np.abs(np.abs(a) - 1.0) < 1e-12] = np.sign(a[np.abs(np.abs(a) - 1.0) < 1e-12])
+    return np.stack([np.full_like(phi, u), rho * c, rho * s], axis=1)
 
 
 def canonical_segment_mesh(

@@ -185,14 +185,13 @@ def assemble(
     # --- batteries and bay, packed per docs/internals.md -------------------------
     battery_mass = torch.zeros((), dtype=DTYPE)
     energy_wh = torch.zeros((), dtype=DTYPE)
-    contents: dict[int, list] = {}
+    # canonical order (docs/internals.md): the segment's bay first, then its batteries as listed
+    contents: dict[int, list] = {topo.bay.segment: [("bay", topo.bay)]}
     for b in topo.batteries:
         contents.setdefault(b.segment, []).append(("battery", b))
-    contents.setdefault(topo.bay.segment, []).append(("bay", topo.bay))
     for s, items in sorted(contents.items()):
         if not (0 <= s < S) or kinds[s] != "hull":
             raise InputError(f"topology.segment[{s}]", "batteries and the bay must sit in a hull segment")
-        items.sort(key=lambda it: it[1].node_id)  # node order
         x_start = fronts[s] - cap_front[s]
         avail = lengths[s] - cap_front[s] - cap_back[s]
         sized = []
