@@ -1,0 +1,1 @@
+"""REST API (FastAPI): missions, designs, health; `create_app` in app.py."""

@@ -1,0 +1,1 @@
+"""Database: SQLAlchemy models, SQLite engines, Alembic migrations, read queries."""

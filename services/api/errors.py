@@ -1,0 +1,130 @@
+"""Every error is JSON: {"error": {"code", "message", "field", "location", "details"}}.
+
+422 names the field, 404 an unknown id, 409 a state conflict, 413 a too-large body.
+Unexpected exceptions become a JSON 500 (a bug, never the answer to bad input).
+"""
+from __future__ import annotations
+
+import json
+import logging
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from core.errors import InfeasibleError, InputError
+
+from ..errors import ConflictError, NotFoundError
+
+log = logging.getLogger("auvfleet.api")
+
+_CODES = {400: "bad_request", 404: "not_found", 405: "method_not_allowed", 406: "not_acceptable",
+          409: "conflict", 413: "payload_too_large", 415: "unsupported_media_type",
+          422: "validation_error", 503: "unavailable"}
+_LOCATIONS = ("body", "query", "path", "header", "cookie")
+
+
+def error_json(status: int, message: str, *, code: str | None = None, field: str | None = None,
+               location: str | None = None, details: list[dict[str, Any]] | None = None,
+               headers: dict[str, str] | None = None) -> JSONResponse:
+    body = {"error": {"code": code or _CODES.get(status, "error"), "message": message,
+                      "field": field, "location": location, "details": details}}
+    return JSONResponse(status_code=status, content=body, headers=headers)
+
+
+def _split_loc(loc: tuple[Any, ...] | list[Any]) -> tuple[str | None, str]:
+    parts = list(loc)
+    location = str(parts.pop(0)) if parts and parts[0] in _LOCATIONS else None
+    return location, ".".join(str(p) for p in parts) or (location or "request")
+
+
+def _clean(msg: str) -> str:
+    return msg.removeprefix("Value error, ")
+
+
+def install_error_handlers(app: FastAPI) -> None:
+    @app.exception_handler(RequestValidationError)
+    async def _validation(_: Request, exc: RequestValidationError) -> JSONResponse:
+        errors = exc.errors()
+        first = errors[0] if errors else {"loc": ("body",), "msg": "invalid request"}
+        location, field = _split_loc(first.get("loc", ()))
+        if first.get("type") == "json_invalid":
+            message = f"the body is not valid JSON: {first.get('ctx', {}).get('error', first.get('msg'))}"
+        else:
+            message = f"{field}: {_clean(str(first.get('msg', 'invalid')))}"
+        details = [
+            {"field": _split_loc(e.get("loc", ()))[1], "location": _split_loc(e.get("loc", ()))[0],
+             "message": _clean(str(e.get("msg", ""))), "type": str(e.get("type", ""))}
+            for e in errors[:20]
+        ]
+        return error_json(422, message, field=field, location=location, details=jsonable_encoder(details))
+
+    @app.exception_handler(InputError)
+    async def _input(_: Request, exc: InputError) -> JSONResponse:
+        return error_json(422, str(exc), field=exc.field, location="body")
+
+    @app.exception_handler(NotFoundError)
+    async def _not_found(_: Request, exc: NotFoundError) -> JSONResponse:
+        return error_json(404, str(exc))
+
+    @app.exception_handler(ConflictError)
+    async def _conflict(_: Request, exc: ConflictError) -> JSONResponse:
+        return error_json(409, str(exc))
+
+    @app.exception_handler(InfeasibleError)
+    async def _infeasible(_: Request, exc: InfeasibleError) -> JSONResponse:
+        return error_json(422, str(exc), code="infeasible")
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
+        message = exc.detail if isinstance(exc.detail, str) else json.dumps(exc.detail)
+        return error_json(exc.status_code, message, headers=getattr(exc, "headers", None))
+
+    @app.exception_handler(Exception)
+    async def _unexpected(_: Request, exc: Exception) -> JSONResponse:
+        log.exception("unhandled error")
+        return error_json(500, f"internal error: {type(exc).__name__}", code="internal_error")
+
+
+class BodySizeLimit:
+    """Reject bodies over `max_bytes` with 413 (by Content-Length, or while streaming)."""
+
+    def __init__(self, app: ASGIApp, max_bytes: int):
+        self.app = app
+        self.max_bytes = max_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        headers = dict(scope.get("headers") or [])
+        length = headers.get(b"content-length")
+        if length is not None:
+            try:
+                too_big = int(length) > self.max_bytes
+            except ValueError:
+                too_big = False
+            if too_big:
+                await self._reject(scope, receive, send)
+                return
+        received = 0
+
+        async def limited_receive() -> Message:
+            nonlocal received
+            message = await receive()
+            if message["type"] == "http.request":
+                received += len(message.get("body", b""))
+                if received > self.max_bytes:
+                    # FastAPI re-raises HTTPException from the body read; handled as JSON 413.
+                    raise StarletteHTTPException(413, f"the request body exceeds {self.max_bytes} bytes")
+            return message
+
+        await self.app(scope, limited_receive, send)
+
+    async def _reject(self, scope: Scope, receive: Receive, send: Send) -> None:
+        response = error_json(413, f"the request body exceeds {self.max_bytes} bytes")
+        await response(scope, receive, send)

@@ -1,0 +1,40 @@
+"""/healthz: database, Ray and controller status."""
+from __future__ import annotations
+
+from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse
+from sqlalchemy import text
+
+from ..db.migrate import current_revision, head_revision
+from ..ray_runtime import ray_status
+from .schemas import HealthOut
+
+router = APIRouter(tags=["health"])
+
+
+@router.get("/healthz", response_model=HealthOut, responses={503: {"model": HealthOut}},
+            summary="Database, Ray and controller status (503 when degraded)")
+def healthz(request: Request) -> JSONResponse:
+    db = request.app.state.db
+    try:
+        with db.reader.connect() as conn:
+            conn.execute(text("SELECT 1"))
+            mode = conn.exec_driver_sql("PRAGMA journal_mode").scalar()
+        revision = current_revision(db)
+        db_status = {"ok": revision == head_revision(), "detail": {
+            "url": db.url, "revision": revision, "journal_mode": mode}}
+    except Exception as exc:  # noqa: BLE001
+        db_status = {"ok": False, "detail": {"error": f"{type(exc).__name__}: {exc}"}}
+    ray_info = ray_status()
+    controller = request.app.state.controller
+    ctl = {"ok": controller.alive, "detail": {
+        "paused": controller.settings.paused, "last_error": controller.last_error,
+        "streams": len(controller._streams), "parallelism": controller.parallelism}}
+    ok = db_status["ok"] and ray_info["ok"] and ctl["ok"]
+    body = HealthOut.model_validate({
+        "status": "ok" if ok else "degraded",
+        "db": db_status,
+        "ray": {"ok": ray_info["ok"], "detail": ray_info},
+        "controller": ctl,
+    })
+    return JSONResponse(status_code=200 if ok else 503, content=body.model_dump(mode="json"))

@@ -1,0 +1,579 @@
+"""The mission controller: the state machine, the Ray fan-out and every database write.
+
+States (DESIGN.md §9):
+
+    queued → running → solving_fleet → succeeded | failed
+    queued | running | solving_fleet → cancelling → cancelled   (queued → cancelled directly)
+
+`running`: the mission's design tasks point at design rows (one per cache key).
+Designs already stored are reused; the others are searched by one Ray task each,
+whose stream of topology records is written as it arrives. Two missions that
+need the same design share one row and one task.
+
+`solving_fleet`: every design is succeeded, infeasible or failed. The fleet
+solver runs on the succeeded library designs; the homogeneous baseline on the
+designs for fleet_mass/N at full depth.
+
+Failed-design policy: a design whose task failed (an error, or worker death after
+the retries) is marked failed with the error. The mission still succeeds if the
+fleet problem is feasible without it (the fleet lists it under `excluded`, and the
+mission's `reason` says so); otherwise the mission fails with the solver's reason
+and the failed designs named.
+
+Resume: `start()` marks designs left `running` by a previous process as pending, so
+the running missions resubmit exactly the designs that are not stored; missions
+left `cancelling` are finished as cancelled, `solving_fleet` ones are solved again.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import logging
+import math
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import ray
+from sqlalchemy import func, select
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from core.errors import AuvfleetError, InfeasibleError, InputError
+from core.mission.spec import Mission as MissionSpec
+from core.mission.spec import mission_from_dict
+
+from .db.engine import Database
+from .db.models import (
+    REUSABLE_DESIGN_STATES,
+    TERMINAL_MISSION_STATES,
+    Design,
+    DesignTask,
+    Fleet,
+    Mission,
+    TopologyEvaluation,
+    utcnow,
+)
+from .design_key import design_inputs, design_key
+from .errors import ConflictError, NotFoundError
+from .ray_runtime import ensure_ray, ray_status
+from .settings import Settings
+
+log = logging.getLogger("auvfleet.controller")
+
+ACTIVE_STATES = ("queued", "running", "solving_fleet", "cancelling")
+FINISHED_DESIGN_STATES = ("succeeded", "infeasible", "failed")
+DAY_S = 86_400.0
+
+
+def spec_hash(spec: dict[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(spec, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def jsonable(obj: Any) -> Any:
+    """Records of core (dataclasses, pydantic models, numpy scalars) as JSON values."""
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if hasattr(obj, "model_dump"):
+        return jsonable(obj.model_dump(mode="json"))
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if hasattr(obj, "tolist"):
+        return jsonable(obj.tolist())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, (str, int, float, bool)) or obj is None:
+        return obj
+    return str(obj)
+
+
+@dataclass
+class _Stream:
+    """A running Ray design-search task and its consumer thread."""
+
+    design_id: int
+    generator: Any
+    thread: threading.Thread
+    cancel_requested_at: float | None = None
+    forced: bool = False
+
+
+class Controller:
+    """Owns all writes. Thread-safe: one lock serialises every write transaction."""
+
+    def __init__(
+        self,
+        db: Database,
+        settings: Settings,
+        *,
+        task: Any = None,
+        solver: Callable[[MissionSpec, list[tuple[DesignTask, Design]]], dict[str, Any]] | None = None,
+    ):
+        self.db = db
+        self.settings = settings
+        if task is None:
+            from workers.tasks import design_search
+
+            task = design_search
+        self._task = task
+        self._solve_fn = solver or solve_mission_fleet
+        self._lock = threading.RLock()
+        self._streams: dict[int, _Stream] = {}
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.parallelism = 1
+        self.last_error: str | None = None
+
+    # ---- lifecycle ---------------------------------------------------------
+    def start(self, background: bool = True) -> None:
+        ensure_ray(self.settings)
+        self.parallelism = max(1, ray_status().get("cpus", 1))
+        self.resume()
+        if background:
+            self._thread = threading.Thread(target=self._loop, name="auvfleet-controller", daemon=True)
+            self._thread.start()
+
+    def stop(self, timeout: float = 10.0) -> None:
+        """Stop the loop. Running Ray tasks are left alone; a restart resumes their missions."""
+        self._stop.set()
+        self._wake.set()
+        if self._thread is not None:
+            self._thread.join(timeout)
+            self._thread = None
+
+    @property
+    def alive(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def wake(self) -> None:
+        self._wake.set()
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                self.step()
+                self.last_error = None
+            except Exception as exc:  # noqa: BLE001 - keep the controller alive; reported by /healthz
+                self.last_error = f"{type(exc).__name__}: {exc}"
+                log.exception("controller step failed")
+            self._wake.wait(self.settings.poll_interval_s)
+            self._wake.clear()
+
+    def run_until_done(self, mission_id: int, on_progress: Callable[[], None] | None = None,
+                       timeout_s: float | None = None) -> str:
+        """Drive one mission in this thread (`auvfleet run`); returns its final state."""
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        while True:
+            self.step()
+            if on_progress is not None:
+                on_progress()
+            state = self.mission_state(mission_id)
+            if state in TERMINAL_MISSION_STATES:
+                return state
+            if deadline is not None and time.monotonic() > deadline:
+                raise TimeoutError(f"mission {mission_id} still {state} after {timeout_s} s")
+            self._wake.wait(self.settings.poll_interval_s)
+            self._wake.clear()
+
+    # ---- API entry points ----------------------------------------------------
+    def submit(self, spec: dict[str, Any] | MissionSpec, idempotency_key: str | None = None) -> tuple[int, bool]:
+        """Store a mission (queued). Returns (id, created); the same key returns the same mission."""
+        mission = spec if isinstance(spec, MissionSpec) else mission_from_dict(spec)
+        data = mission.model_dump(mode="json")
+        digest = spec_hash(data)
+        with self._lock:
+            with self.db.write_session.begin() as s:
+                if idempotency_key is not None:
+                    existing = s.scalars(select(Mission).where(Mission.idempotency_key == idempotency_key)).first()
+                    if existing is not None:
+                        if existing.spec_hash != digest:
+                            raise ConflictError(
+                                f"Idempotency-Key {idempotency_key!r} was used for mission "
+                                f"{existing.id} with a different spec"
+                            )
+                        return existing.id, False
+                row = Mission(
+                    name=mission.name, spec=data, spec_hash=digest,
+                    idempotency_key=idempotency_key, state="queued",
+                )
+                s.add(row)
+                try:
+                    s.flush()
+                except IntegrityError:
+                    raise ConflictError(f"Idempotency-Key {idempotency_key!r} is being used concurrently") from None
+                mission_id = row.id
+        self._wake.set()
+        return mission_id, True
+
+    def cancel(self, mission_id: int) -> str:
+        """Request cancellation; returns the new state. Finished missions: ConflictError."""
+        with self._lock:
+            with self.db.write_session.begin() as s:
+                m = s.get(Mission, mission_id)
+                if m is None:
+                    raise NotFoundError("mission", mission_id)
+                if m.state in TERMINAL_MISSION_STATES:
+                    raise ConflictError(f"mission {mission_id} is already {m.state}")
+                if m.state == "queued":
+                    m.state, m.finished_at, m.reason = "cancelled", utcnow(), "cancelled before it started"
+                elif m.state != "cancelling":
+                    m.state = "cancelling"
+                state = m.state
+        self._wake.set()
+        return state
+
+    def mission_state(self, mission_id: int) -> str:
+        with self.db.read_session() as s:
+            m = s.get(Mission, mission_id)
+            if m is None:
+                raise NotFoundError("mission", mission_id)
+            return m.state
+
+    # ---- resume --------------------------------------------------------------
+    def resume(self) -> None:
+        """Recover after a restart: nothing of a previous process is still streaming here."""
+        with self._lock, self.db.write_session.begin() as s:
+            orphans = s.scalars(
+                select(Design).where(Design.status == "running", Design.id.not_in(list(self._streams)))
+            ).all()
+            for d in orphans:
+                d.status = "pending"  # the running missions that need it resubmit it
+            for m in s.scalars(select(Mission).where(Mission.state == "cancelling")).all():
+                m.state, m.finished_at = "cancelled", utcnow()
+            self._cancel_unneeded(s)
+
+    # ---- the state machine -----------------------------------------------------
+    def step(self) -> None:
+        """One pass over the active missions (called by the loop, or by `run_until_done`)."""
+        with self._lock:
+            to_submit: list[tuple[int, dict[str, Any]]] = []
+            to_solve: list[int] = []
+            with self.db.write_session.begin() as s:
+                missions = s.scalars(
+                    select(Mission).where(Mission.state.in_(ACTIVE_STATES)).order_by(Mission.id)
+                ).all()
+                claimed: set[int] = set()
+                for m in missions:
+                    if m.state == "queued":
+                        if self.settings.paused:
+                            continue
+                        self._plan(s, m)
+                    if m.state == "running":
+                        self._advance_running(s, m, to_submit, claimed, to_solve)
+                    elif m.state == "solving_fleet":
+                        to_solve.append(m.id)
+                    elif m.state == "cancelling":
+                        self._advance_cancelling(s, m)
+            for design_id, spec in to_submit:
+                self._launch(design_id, spec)
+            for mission_id in to_solve:
+                self._solve(mission_id)
+
+    def _plan(self, s: Session, m: Mission) -> None:
+        """queued → running: one design task per library cell and homogeneous N."""
+        mission = MissionSpec.model_validate(m.spec)
+        counts = (
+            self.settings.homogeneous_counts
+            if self.settings.homogeneous_counts is not None
+            else list(mission.homogeneous_counts)
+        )
+        planned: list[tuple[str, float, float, int | None]] = [
+            ("library", float(mass), float(depth), None) for mass, depth in mission.library_grid()
+        ]
+        planned += [("homogeneous", mission.fleet_mass_kg / n, mission.full_depth_m, n) for n in counts]
+        for kind, mass, depth, n in planned:
+            inputs = design_inputs(m.spec, mass, depth)
+            key = design_key(inputs)
+            d = s.scalars(select(Design).where(Design.cache_key == key)).first()
+            if d is None:
+                d = Design(
+                    cache_key=key, mass_limit_kg=mass, depth_m=depth, key_inputs=inputs,
+                    status="pending", budget=mission.search.topologies,
+                    topologies_done=0, submissions=0,
+                )
+                s.add(d)
+                s.flush()
+            elif d.status in ("failed", "cancelled"):
+                d.status, d.error = "pending", None  # a new mission retries it
+            s.add(DesignTask(
+                mission_id=m.id, design_id=d.id, kind=kind, mass_limit_kg=mass, depth_m=depth,
+                vehicle_count=n, cached=d.status in REUSABLE_DESIGN_STATES,
+            ))
+        m.state, m.started_at = "running", utcnow()
+        s.flush()
+
+    def _advance_running(self, s: Session, m: Mission, to_submit: list[tuple[int, dict[str, Any]]],
+                         claimed: set[int], to_solve: list[int]) -> None:
+        designs = {t.design.id: t.design for t in m.tasks if t.design is not None}
+        for d in designs.values():
+            idle = d.status in ("pending", "cancelled") or (d.status == "running" and d.id not in self._streams)
+            if idle and d.id not in claimed:
+                claimed.add(d.id)
+                d.status, d.started_at, d.error = "running", utcnow(), None
+                d.submissions = (d.submissions or 0) + 1
+                to_submit.append((d.id, m.spec))
+        if all(d.status in FINISHED_DESIGN_STATES for d in designs.values()):
+            m.state = "solving_fleet"
+            to_solve.append(m.id)
+
+    def _advance_cancelling(self, s: Session, m: Mission) -> None:
+        needed = self._needed_elsewhere(s, exclude=m.id)
+        waiting = False
+        for t in m.tasks:
+            stream = self._streams.get(t.design_id) if t.design_id is not None else None
+            if stream is None or t.design_id in needed:
+                continue
+            waiting = True
+            self._request_cancel(stream)
+        if not waiting:
+            m.state, m.finished_at = "cancelled", utcnow()
+            m.reason = m.reason or "cancelled by request"
+            self._cancel_unneeded(s)
+
+    def _needed_elsewhere(self, s: Session, exclude: int | None = None) -> set[int]:
+        q = (
+            select(DesignTask.design_id)
+            .join(Mission, Mission.id == DesignTask.mission_id)
+            .where(Mission.state.in_(("queued", "running", "solving_fleet")))
+        )
+        if exclude is not None:
+            q = q.where(Mission.id != exclude)
+        return {i for i in s.scalars(q) if i is not None}
+
+    def _cancel_unneeded(self, s: Session) -> None:
+        """Designs pending/running that no active mission needs any more become cancelled."""
+        needed = self._needed_elsewhere(s)
+        for d in s.scalars(select(Design).where(Design.status.in_(("pending", "running")))).all():
+            if d.id not in needed and d.id not in self._streams:
+                d.status, d.finished_at = "cancelled", utcnow()
+
+    def _request_cancel(self, stream: _Stream) -> None:
+        now = time.monotonic()
+        if stream.cancel_requested_at is None:
+            stream.cancel_requested_at = now
+            log.info("cancelling design %s", stream.design_id)
+            ray.cancel(stream.generator, force=False)
+        elif not stream.forced and now - stream.cancel_requested_at > self.settings.cancel_grace_s:
+            stream.forced = True
+            log.warning("design %s did not stop in %.0f s: killing its worker",
+                        stream.design_id, self.settings.cancel_grace_s)
+            try:
+                ray.cancel(stream.generator, force=True)
+            except Exception:  # noqa: BLE001 - best effort
+                log.exception("force cancel failed")
+
+    # ---- Ray tasks and their streams -----------------------------------------------
+    def _launch(self, design_id: int, spec: dict[str, Any]) -> None:
+        with self.db.read_session() as s:
+            d = s.get(Design, design_id)
+            mass, depth = d.mass_limit_kg, d.depth_m
+        try:
+            generator = self._task.options(
+                max_retries=self.settings.task_max_retries,
+                name=f"design {mass:g}kg {depth:g}m",
+            ).remote(spec, mass, depth, self.settings.render_images)
+        except Exception as exc:  # noqa: BLE001 - the design fails, the controller carries on
+            self._finish_design(design_id, "failed", f"could not submit the Ray task: {exc}")
+            return
+        thread = threading.Thread(target=self._consume, args=(design_id,), daemon=True,
+                                  name=f"stream-design-{design_id}")
+        self._streams[design_id] = _Stream(design_id, generator, thread)
+        thread.start()
+
+    def _consume(self, design_id: int) -> None:
+        stream = self._streams[design_id]
+        status, error = "failed", "the task stream ended without a result"
+        try:
+            for ref in stream.generator:
+                message = ray.get(ref)
+                if stream.cancel_requested_at is not None:
+                    continue  # cancelled: store nothing more
+                if message.get("type") == "end":
+                    status, error = message["status"], message.get("reason")
+                    continue
+                self._apply(design_id, message)
+        except ray.exceptions.TaskCancelledError:
+            status, error = "cancelled", "cancelled"
+        except ray.exceptions.RayTaskError as exc:
+            cause = getattr(exc, "cause", None) or exc
+            if stream.cancel_requested_at is not None:
+                status, error = "cancelled", "cancelled"
+            else:
+                status, error = "failed", f"{type(cause).__name__}: {str(cause).strip().splitlines()[-1] if str(cause).strip() else ''}"
+        except ray.exceptions.RayError as exc:  # worker died more often than the retries allow
+            if stream.cancel_requested_at is not None:
+                status, error = "cancelled", "cancelled"
+            else:
+                status, error = "failed", f"{type(exc).__name__}: {str(exc).strip().splitlines()[0]}"
+        except Exception as exc:  # noqa: BLE001
+            status, error = "failed", f"{type(exc).__name__}: {exc}"
+        finally:
+            if stream.cancel_requested_at is not None:
+                status, error = "cancelled", "cancelled"
+            self._finish_design(design_id, status, error)
+            with self._lock:
+                self._streams.pop(design_id, None)
+            self._wake.set()
+
+    def _apply(self, design_id: int, message: dict[str, Any]) -> None:
+        with self._lock, self.db.write_session.begin() as s:
+            d = s.get(Design, design_id)
+            kind = message.get("type")
+            if kind == "topology":
+                rec = message["record"]
+                exists = s.scalar(
+                    select(func.count(TopologyEvaluation.id)).where(
+                        TopologyEvaluation.design_id == design_id, TopologyEvaluation.index == rec["index"]
+                    )
+                )
+                if not exists:
+                    s.add(TopologyEvaluation(
+                        design_id=design_id, index=rec["index"], topology_hash=rec["topology_hash"],
+                        explanation=rec["explanation"], feasible=bool(rec["feasible"]),
+                        survey_rate_m2s=rec.get("survey_rate_m2s"), objective=rec.get("objective"),
+                        max_violation=rec.get("max_violation"), iterations=rec.get("iterations") or 0,
+                        nlopt_code=rec.get("nlopt_code"), wall_s=rec.get("wall_s") or 0.0,
+                        reason=rec.get("reason"), best_so_far_m2s=rec.get("best_so_far_m2s"),
+                        new_best=rec.get("design") is not None,
+                    ))
+                    s.flush()
+                d.topologies_done = s.scalar(
+                    select(func.count(TopologyEvaluation.id)).where(TopologyEvaluation.design_id == design_id)
+                )
+                d.budget = rec.get("budget") or d.budget
+                if rec.get("best_so_far_m2s") is not None:
+                    d.best_rate_m2s = rec["best_so_far_m2s"]
+                d.worker_pid, d.worker_node = message.get("pid"), message.get("node")
+                if rec.get("design") is not None:
+                    _store_best(d, rec)
+            elif kind == "artifacts":
+                d.mesh_stl, d.mesh_glb, d.image_png = message.get("stl"), message.get("glb"), message.get("png")
+                if message.get("error"):
+                    d.error = f"artifacts: {message['error']}"
+
+    def _finish_design(self, design_id: int, status: str, error: str | None) -> None:
+        with self._lock, self.db.write_session.begin() as s:
+            d = s.get(Design, design_id)
+            if d is None:
+                return
+            if status == "succeeded" and d.design_json is None:
+                status, error = "failed", "the search reported success without a design"
+            d.status, d.finished_at = status, utcnow()
+            if status != "succeeded" or error:
+                d.error = error if status != "succeeded" else (d.error or error)
+
+    # ---- fleet -------------------------------------------------------------------------
+    def _solve(self, mission_id: int) -> None:
+        with self.db.read_session() as s:
+            m = s.get(Mission, mission_id)
+            if m is None or m.state != "solving_fleet":
+                return
+            spec = MissionSpec.model_validate(m.spec)
+            pairs = [(t, t.design) for t in m.tasks]
+            for _, d in pairs:
+                s.expunge(d)
+            for t, _ in pairs:
+                s.expunge(t)
+        started = time.perf_counter()
+        try:
+            result = self._solve_fn(spec, pairs)
+            error = None
+        except (InfeasibleError, InputError, AuvfleetError) as exc:
+            result, error = None, str(exc)
+        except Exception as exc:  # noqa: BLE001 - a solver bug fails the mission, not the controller
+            log.exception("fleet solver crashed on mission %s", mission_id)
+            result, error = None, f"fleet solver error: {type(exc).__name__}: {exc}"
+        elapsed = time.perf_counter() - started
+        failed = [d for t, d in pairs if t.kind == "library" and d.status != "succeeded"]
+        note = "; ".join(f"{d.mass_limit_kg:g} kg / {d.depth_m:g} m {d.status}: {d.error}" for d in failed)
+        with self._lock, self.db.write_session.begin() as s:
+            m = s.get(Mission, mission_id)
+            if m.state != "solving_fleet":
+                if m.state == "cancelling":
+                    m.state, m.finished_at = "cancelled", utcnow()
+                return
+            if result is None:
+                m.state = "failed"
+                m.reason = f"no feasible fleet: {error}" + (f" (designs missing: {note})" if note else "")
+            else:
+                s.add(Fleet(mission_id=mission_id, solver_s=elapsed, **result))
+                m.state = "succeeded"
+                m.reason = f"succeeded without {len(failed)} design(s): {note}" if failed else None
+            m.finished_at = utcnow()
+
+
+def _store_best(d: Design, rec: dict[str, Any]) -> None:
+    design = rec["design"]
+    candidate = design.get("candidate") or {}
+    d.design_json = design
+    d.graph = design.get("graph")
+    d.theta = design.get("theta")
+    d.metrics = design.get("metrics")
+    d.candidate = candidate
+    d.topology_hash = rec.get("topology_hash")
+    d.explanation = rec.get("explanation")
+    d.survey_rate_m2s = candidate.get("survey_rate_m2s", rec.get("survey_rate_m2s"))
+    d.mass_kg = candidate.get("mass_kg")
+
+
+def candidate_of(d: Design) -> Any:
+    """The fleet solver's Candidate for a stored design (id = the design id as text)."""
+    from core.fleet.candidate import Candidate
+
+    c = dict(d.candidate or {})
+    c["id"] = str(d.id)
+    c.setdefault("depth_m", d.depth_m)
+    return Candidate.from_mapping(c)
+
+
+def solve_mission_fleet(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]]) -> dict[str, Any]:
+    """Fleet row fields: the heterogeneous fleet on the library and the Table II baseline."""
+    from core.fleet import homogeneous_table, solve_fleet
+
+    library = [d for t, d in pairs if t.kind == "library"]
+    usable = [d for d in library if d.status == "succeeded" and d.candidate]
+    excluded = [
+        {"design_id": d.id, "mass_limit_kg": d.mass_limit_kg, "depth_m": d.depth_m,
+         "status": d.status, "reason": d.error}
+        for d in library if d not in usable
+    ]
+    if not usable:
+        raise InfeasibleError("no library design is available (all failed or infeasible)")
+    candidates = [candidate_of(d) for d in usable]
+    solution = solve_fleet(candidates, spec.depth_bins(), spec.fleet_mass_kg, spec.charge_time_s)
+    sol = jsonable(solution)
+    homogeneous = [(t, d) for t, d in pairs if t.kind == "homogeneous"]
+    table = homogeneous_rows(spec, homogeneous, homogeneous_table)
+    t_star = float(_field(solution, "T", "t_star_s", "mission_time_s"))
+    return {
+        "mission_time_s": t_star,
+        "mission_time_days": t_star / DAY_S,
+        "counts": jsonable(_field(solution, "counts")),
+        "sorties": jsonable(_field(solution, "sorties")),
+        "schedule": jsonable(_field(solution, "schedule")),
+        "solution": sol,
+        "candidates": [c.to_dict() for c in candidates],
+        "homogeneous": table,
+        "excluded": excluded + jsonable(_field(solution, "excluded", default=[])),
+    }
+
+
+def _field(obj: Any, *names: str, default: Any = ...) -> Any:
+    for name in names:
+        if isinstance(obj, dict) and name in obj:
+            return obj[name]
+        if hasattr(obj, name):
+            return getattr(obj, name)
+    if default is not ...:
+        return default
+    raise AttributeError(f"fleet solution has none of {names}")
+
+
+def homogeneous_rows(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]], table_fn: Any) -> list[dict[str, Any]]:
+    raise NotImplementedError  # filled in once core.fleet.homogeneous lands

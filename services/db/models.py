@@ -1,0 +1,174 @@
+"""SQLAlchemy 2 models of the batch service (Alembic owns the schema: migrations/).
+
+A *design* row is one design search, shared by every mission that needs the same
+inputs: its `cache_key` hashes everything that determines the result
+(services/design_key.py). A *design task* is a mission's need for a design at one
+(kind, mass limit, depth); it points at the design row that satisfies it.
+"""
+from __future__ import annotations
+
+from datetime import datetime, timezone
+from typing import Any
+
+from sqlalchemy import (
+    JSON,
+    Boolean,
+    DateTime,
+    Float,
+    ForeignKey,
+    Integer,
+    LargeBinary,
+    MetaData,
+    String,
+    Text,
+    UniqueConstraint,
+)
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
+
+# Deterministic constraint names, so that batch migrations on SQLite can refer to them.
+NAMING = {
+    "ix": "ix_%(table_name)s_%(column_0_N_name)s",
+    "uq": "uq_%(table_name)s_%(column_0_N_name)s",
+    "ck": "ck_%(table_name)s_%(constraint_name)s",
+    "fk": "fk_%(table_name)s_%(column_0_name)s_%(referred_table_name)s",
+    "pk": "pk_%(table_name)s",
+}
+
+MISSION_STATES = ("queued", "running", "solving_fleet", "succeeded", "failed", "cancelling", "cancelled")
+TERMINAL_MISSION_STATES = ("succeeded", "failed", "cancelled")
+DESIGN_STATES = ("pending", "running", "succeeded", "infeasible", "failed", "cancelled")
+# A design in one of these states is a stored result that later missions reuse.
+REUSABLE_DESIGN_STATES = ("succeeded", "infeasible")
+TASK_KINDS = ("library", "homogeneous")
+
+
+def utcnow() -> datetime:
+    return datetime.now(timezone.utc).replace(tzinfo=None)
+
+
+class Base(DeclarativeBase):
+    metadata = MetaData(naming_convention=NAMING)
+
+
+class Mission(Base):
+    __tablename__ = "missions"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    name: Mapped[str] = mapped_column(String(200))
+    spec: Mapped[dict[str, Any]] = mapped_column(JSON)
+    spec_hash: Mapped[str] = mapped_column(String(64), index=True)
+    idempotency_key: Mapped[str | None] = mapped_column(String(200), unique=True)
+    state: Mapped[str] = mapped_column(String(20), index=True, default="queued")
+    reason: Mapped[str | None] = mapped_column(Text)
+    created_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
+    updated_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow, onupdate=utcnow)
+    started_at: Mapped[datetime | None] = mapped_column(DateTime)
+    finished_at: Mapped[datetime | None] = mapped_column(DateTime)
+
+    tasks: Mapped[list[DesignTask]] = relationship(
+        back_populates="mission", cascade="all, delete-orphan", order_by="DesignTask.id"
+    )
+    fleet: Mapped[Fleet | None] = relationship(back_populates="mission", cascade="all, delete-orphan")
+
+
+class Design(Base):
+    __tablename__ = "designs"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    cache_key: Mapped[str] = mapped_column(String(64), unique=True)
+    mass_limit_kg: Mapped[float] = mapped_column(Float, index=True)
+    depth_m: Mapped[float] = mapped_column(Float, index=True)
+    key_inputs: Mapped[dict[str, Any]] = mapped_column(JSON)  # what the cache key hashes
+    status: Mapped[str] = mapped_column(String(20), index=True, default="pending")
+    error: Mapped[str | None] = mapped_column(Text)
+    budget: Mapped[int] = mapped_column(Integer, default=0)
+    topologies_done: Mapped[int] = mapped_column(Integer, default=0)
+    best_rate_m2s: Mapped[float | None] = mapped_column(Float)
+    submissions: Mapped[int] = mapped_column(Integer, default=0)  # Ray tasks submitted for it
+    worker_pid: Mapped[int | None] = mapped_column(Integer)
+    worker_node: Mapped[str | None] = mapped_column(String(100))
+
+    # The result (status "succeeded"): the best design found.
+    topology_hash: Mapped[str | None] = mapped_column(String(64))
+    explanation: Mapped[str | None] = mapped_column(Text)
+    survey_rate_m2s: Mapped[float | None] = mapped_column(Float, index=True)
+    mass_kg: Mapped[float | None] = mapped_column(Float)
+    graph: Mapped[dict[str, Any] | None] = mapped_column(JSON)
+    theta: Mapped[dict[str, Any] | None] = mapped_column(JSON)
+    metrics: Mapped[dict[str, Any] | None] = mapped_column(JSON)
+    candidate: Mapped[dict[str, Any] | None] = mapped_column(JSON)
+    design_json: Mapped[dict[str, Any] | None] = mapped_column(JSON)
+    mesh_stl: Mapped[bytes | None] = mapped_column(LargeBinary)
+    mesh_glb: Mapped[bytes | None] = mapped_column(LargeBinary)
+    image_png: Mapped[bytes | None] = mapped_column(LargeBinary)
+
+    created_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
+    started_at: Mapped[datetime | None] = mapped_column(DateTime)
+    finished_at: Mapped[datetime | None] = mapped_column(DateTime)
+
+    evaluations: Mapped[list[TopologyEvaluation]] = relationship(
+        back_populates="design", cascade="all, delete-orphan", order_by="TopologyEvaluation.index"
+    )
+
+
+class DesignTask(Base):
+    __tablename__ = "design_tasks"
+    __table_args__ = (UniqueConstraint("mission_id", "kind", "mass_limit_kg", "depth_m"),)
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    mission_id: Mapped[int] = mapped_column(ForeignKey("missions.id", ondelete="CASCADE"), index=True)
+    design_id: Mapped[int | None] = mapped_column(ForeignKey("designs.id"), index=True)
+    kind: Mapped[str] = mapped_column(String(20))  # library | homogeneous
+    mass_limit_kg: Mapped[float] = mapped_column(Float)
+    depth_m: Mapped[float] = mapped_column(Float)
+    vehicle_count: Mapped[int | None] = mapped_column(Integer)  # N of the homogeneous baseline
+    cached: Mapped[bool] = mapped_column(Boolean, default=False)  # reused a stored design
+
+    mission: Mapped[Mission] = relationship(back_populates="tasks")
+    design: Mapped[Design | None] = relationship()
+
+
+class TopologyEvaluation(Base):
+    __tablename__ = "topology_evaluations"
+    __table_args__ = (UniqueConstraint("design_id", "index"),)
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    design_id: Mapped[int] = mapped_column(ForeignKey("designs.id", ondelete="CASCADE"), index=True)
+    index: Mapped[int] = mapped_column(Integer)
+    topology_hash: Mapped[str] = mapped_column(String(64))
+    explanation: Mapped[str] = mapped_column(Text)
+    feasible: Mapped[bool] = mapped_column(Boolean)
+    survey_rate_m2s: Mapped[float | None] = mapped_column(Float)
+    objective: Mapped[float | None] = mapped_column(Float)
+    max_violation: Mapped[float | None] = mapped_column(Float)
+    iterations: Mapped[int] = mapped_column(Integer, default=0)
+    nlopt_code: Mapped[int | None] = mapped_column(Integer)
+    wall_s: Mapped[float] = mapped_column(Float, default=0.0)
+    reason: Mapped[str | None] = mapped_column(Text)
+    best_so_far_m2s: Mapped[float | None] = mapped_column(Float)
+    new_best: Mapped[bool] = mapped_column(Boolean, default=False)
+    created_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
+
+    design: Mapped[Design] = relationship(back_populates="evaluations")
+
+
+class Fleet(Base):
+    __tablename__ = "fleets"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    mission_id: Mapped[int] = mapped_column(
+        ForeignKey("missions.id", ondelete="CASCADE"), unique=True
+    )
+    mission_time_s: Mapped[float] = mapped_column(Float)
+    mission_time_days: Mapped[float] = mapped_column(Float)
+    counts: Mapped[dict[str, Any]] = mapped_column(JSON)  # design id -> vehicles
+    sorties: Mapped[dict[str, Any]] = mapped_column(JSON)  # design id -> sorties per vehicle
+    schedule: Mapped[list[Any]] = mapped_column(JSON)
+    solution: Mapped[dict[str, Any]] = mapped_column(JSON)  # the full FleetSolution
+    candidates: Mapped[list[Any]] = mapped_column(JSON)  # the candidate records it was solved on
+    homogeneous: Mapped[list[Any]] = mapped_column(JSON)  # Table II rows
+    excluded: Mapped[list[Any]] = mapped_column(JSON)  # designs left out, with reasons
+    solver_s: Mapped[float] = mapped_column(Float, default=0.0)
+    created_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
+
+    mission: Mapped[Mission] = relationship(back_populates="fleet")

@@ -1,0 +1,286 @@
+"""Queries of the service database. Reads only: the controller does every write.
+
+Functions take a Session and return plain JSON-able dicts shaped like the API's
+response models (services/api/schemas.py), so the routers stay thin.
+"""
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from sqlalchemy import Select, func, select
+from sqlalchemy.orm import Session
+
+from .models import Design, DesignTask, Fleet, Mission, TopologyEvaluation
+
+
+def _iso(t: datetime | None) -> str | None:
+    return None if t is None else t.isoformat() + "Z"
+
+
+def mission_summary(m: Mission) -> dict[str, Any]:
+    return {
+        "id": m.id,
+        "name": m.name,
+        "state": m.state,
+        "reason": m.reason,
+        "created_at": _iso(m.created_at),
+        "started_at": _iso(m.started_at),
+        "finished_at": _iso(m.finished_at),
+        "links": {
+            "self": f"/v1/missions/{m.id}",
+            "designs": f"/v1/missions/{m.id}/designs",
+            "fleet": f"/v1/missions/{m.id}/fleet",
+        },
+    }
+
+
+def get_mission(session: Session, mission_id: int) -> Mission | None:
+    return session.get(Mission, mission_id)
+
+
+def find_by_idempotency_key(session: Session, key: str) -> Mission | None:
+    return session.scalars(select(Mission).where(Mission.idempotency_key == key)).first()
+
+
+def list_missions(
+    session: Session, *, state: str | None, cursor: int | None, limit: int
+) -> tuple[list[dict[str, Any]], int | None]:
+    """Newest first; keyset pagination on the id (`cursor` = last id of the previous page)."""
+    query: Select[tuple[Mission]] = select(Mission).order_by(Mission.id.desc()).limit(limit + 1)
+    if state is not None:
+        query = query.where(Mission.state == state)
+    if cursor is not None:
+        query = query.where(Mission.id < cursor)
+    rows = list(session.scalars(query))
+    more = len(rows) > limit
+    rows = rows[:limit]
+    return [mission_summary(m) for m in rows], (rows[-1].id if more and rows else None)
+
+
+def _eval_stats(session: Session, design_ids: list[int]) -> dict[int, tuple[int, float]]:
+    """design id -> (evaluations stored, mean wall time per topology)."""
+    if not design_ids:
+        return {}
+    rows = session.execute(
+        select(
+            TopologyEvaluation.design_id,
+            func.count(TopologyEvaluation.id),
+            func.avg(TopologyEvaluation.wall_s),
+        )
+        .where(TopologyEvaluation.design_id.in_(design_ids))
+        .group_by(TopologyEvaluation.design_id)
+    ).all()
+    return {d: (int(n), float(w or 0.0)) for d, n, w in rows}
+
+
+def task_progress(t: DesignTask, d: Design | None, stats: dict[int, tuple[int, float]],
+                  default_budget: int, fallback_wall_s: float | None) -> dict[str, Any]:
+    budget = (d.budget if d is not None and d.budget else default_budget)
+    done = d.topologies_done if d is not None else 0
+    status = d.status if d is not None else "pending"
+    wall = stats.get(d.id, (0, 0.0))[1] if d is not None else 0.0
+    per_topology = wall if wall > 0 else fallback_wall_s
+    finished = status in ("succeeded", "infeasible", "failed", "cancelled")
+    eta = 0.0 if finished else (None if per_topology is None else max(budget - done, 0) * per_topology)
+    return {
+        "task_id": t.id,
+        "kind": t.kind,
+        "mass_limit_kg": t.mass_limit_kg,
+        "depth_m": t.depth_m,
+        "vehicle_count": t.vehicle_count,
+        "design_id": t.design_id,
+        "status": status,
+        "cached": t.cached,
+        "topologies_done": done,
+        "topologies_budget": budget,
+        "best_rate_m2s": d.best_rate_m2s if d is not None else None,
+        "eta_s": eta,
+        "error": d.error if d is not None else None,
+    }
+
+
+def mission_detail(session: Session, m: Mission, parallelism: int = 1) -> dict[str, Any]:
+    """State plus per-design progress and an ETA (remaining topologies × mean time / CPUs)."""
+    tasks = list(m.tasks)
+    design_ids = sorted({t.design_id for t in tasks if t.design_id is not None})
+    designs = {d.id: d for d in session.scalars(select(Design).where(Design.id.in_(design_ids)))}
+    stats = _eval_stats(session, design_ids)
+    walls = [w for n, w in stats.values() if n > 0 and w > 0]
+    fallback = sum(walls) / len(walls) if walls else None
+    budget = int(m.spec.get("search", {}).get("topologies", 0))
+    seen: set[int] = set()
+    progress = []
+    remaining_s: float | None = 0.0
+    for t in tasks:
+        d = designs.get(t.design_id) if t.design_id is not None else None
+        p = task_progress(t, d, stats, budget, fallback)
+        progress.append(p)
+        key = t.design_id if t.design_id is not None else -t.id
+        if key in seen:
+            continue  # a design shared by two tasks counts once
+        seen.add(key)
+        if p["eta_s"] is None or remaining_s is None:
+            remaining_s = None
+        else:
+            remaining_s += p["eta_s"]
+    unique = {p["design_id"]: p for p in progress if p["design_id"] is not None}
+    done = sum(p["topologies_done"] for p in unique.values())
+    total = sum(p["topologies_budget"] for p in unique.values())
+    out = mission_summary(m)
+    active = m.state in ("queued", "running")
+    out.update(
+        {
+            "spec": m.spec,
+            "progress": {
+                "designs_total": len(unique),
+                "designs_done": sum(
+                    p["status"] in ("succeeded", "infeasible", "failed") for p in unique.values()
+                ),
+                "topologies_done": done,
+                "topologies_budget": total,
+                "eta_s": (remaining_s / max(parallelism, 1)) if (active and remaining_s is not None) else (None if active else 0.0),
+                "designs": progress,
+            },
+        }
+    )
+    return out
+
+
+def design_summary(d: Design) -> dict[str, Any]:
+    return {
+        "id": d.id,
+        "status": d.status,
+        "mass_limit_kg": d.mass_limit_kg,
+        "depth_m": d.depth_m,
+        "survey_rate_m2s": d.survey_rate_m2s,
+        "mass_kg": d.mass_kg,
+        "topology_hash": d.topology_hash,
+        "explanation": d.explanation,
+        "topologies_done": d.topologies_done,
+        "topologies_budget": d.budget,
+        "best_rate_m2s": d.best_rate_m2s,
+        "error": d.error,
+        "candidate": d.candidate,
+        "has_mesh": d.mesh_stl is not None,
+        "has_image": d.image_png is not None,
+        "links": {
+            "self": f"/v1/designs/{d.id}",
+            "mesh": f"/v1/designs/{d.id}/mesh?format=stl",
+            "image": f"/v1/designs/{d.id}/image",
+        },
+    }
+
+
+def design_detail(session: Session, d: Design) -> dict[str, Any]:
+    out = design_summary(d)
+    evals = session.scalars(
+        select(TopologyEvaluation).where(TopologyEvaluation.design_id == d.id).order_by(TopologyEvaluation.index)
+    )
+    out.update(
+        {
+            "graph": d.graph,
+            "theta": d.theta,
+            "metrics": d.metrics,
+            "design": d.design_json,
+            "key_inputs": d.key_inputs,
+            "submissions": d.submissions,
+            "started_at": _iso(d.started_at),
+            "finished_at": _iso(d.finished_at),
+            "evaluations": [
+                {
+                    "index": e.index,
+                    "topology_hash": e.topology_hash,
+                    "explanation": e.explanation,
+                    "feasible": e.feasible,
+                    "survey_rate_m2s": e.survey_rate_m2s,
+                    "iterations": e.iterations,
+                    "nlopt_code": e.nlopt_code,
+                    "wall_s": e.wall_s,
+                    "reason": e.reason,
+                    "best_so_far_m2s": e.best_so_far_m2s,
+                }
+                for e in evals
+            ],
+        }
+    )
+    return out
+
+
+def mission_designs(session: Session, m: Mission) -> list[dict[str, Any]]:
+    out = []
+    for t in m.tasks:
+        row = {
+            "task_id": t.id,
+            "kind": t.kind,
+            "vehicle_count": t.vehicle_count,
+            "cached": t.cached,
+            "design": design_summary(t.design) if t.design is not None else None,
+        }
+        out.append(row)
+    return out
+
+
+SORTABLE = {
+    "id": Design.id,
+    "mass_limit_kg": Design.mass_limit_kg,
+    "depth_m": Design.depth_m,
+    "survey_rate_m2s": Design.survey_rate_m2s,
+    "mass_kg": Design.mass_kg,
+}
+
+
+def query_designs(
+    session: Session,
+    *,
+    mass_min: float | None = None,
+    mass_max: float | None = None,
+    depth_min: float | None = None,
+    depth_max: float | None = None,
+    rate_min: float | None = None,
+    rate_max: float | None = None,
+    status: str | None = "succeeded",
+    sort: str = "id",
+    offset: int = 0,
+    limit: int = 50,
+) -> tuple[list[dict[str, Any]], int]:
+    """The design library filtered by mass limit, depth rating and survey-rate ranges."""
+    query = select(Design)
+    if status is not None:
+        query = query.where(Design.status == status)
+    for column, lo, hi in (
+        (Design.mass_limit_kg, mass_min, mass_max),
+        (Design.depth_m, depth_min, depth_max),
+        (Design.survey_rate_m2s, rate_min, rate_max),
+    ):
+        if lo is not None:
+            query = query.where(column >= lo)
+        if hi is not None:
+            query = query.where(column <= hi)
+    total = session.scalar(select(func.count()).select_from(query.subquery())) or 0
+    descending = sort.startswith("-")
+    column = SORTABLE[sort.lstrip("-")]
+    order = (column.desc(), Design.id.desc()) if descending else (column.asc(), Design.id.asc())
+    rows = session.scalars(query.order_by(*order).offset(offset).limit(limit))
+    return [design_summary(d) for d in rows], int(total)
+
+
+def get_design(session: Session, design_id: int) -> Design | None:
+    return session.get(Design, design_id)
+
+
+def fleet_detail(f: Fleet) -> dict[str, Any]:
+    return {
+        "mission_id": f.mission_id,
+        "mission_time_s": f.mission_time_s,
+        "mission_time_days": f.mission_time_days,
+        "counts": f.counts,
+        "sorties": f.sorties,
+        "schedule": f.schedule,
+        "candidates": f.candidates,
+        "homogeneous": f.homogeneous,
+        "excluded": f.excluded,
+        "solution": f.solution,
+        "solver_s": f.solver_s,
+        "created_at": _iso(f.created_at),
+    }

@@ -1,0 +1,70 @@
+"""Service settings, read from the environment (prefix `AUVFLEET_`) or given explicitly.
+
+Embedded default: a local Ray instance and the SQLite file `./auvfleet.db`.
+On a cluster, set `AUVFLEET_RAY_ADDRESS` (or the standard `RAY_ADDRESS`) and point
+`AUVFLEET_DB_PATH` at a volume.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from pydantic import Field, field_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+ENV_PREFIX = "AUVFLEET_"
+
+
+class Settings(BaseSettings):
+    """Everything the API process, the controller and the CLI need to know."""
+
+    model_config = SettingsConfigDict(env_prefix=ENV_PREFIX, frozen=True, extra="ignore")
+
+    db_path: Path = Field(Path("auvfleet.db"), description="SQLite file (ignored if db_url is set)")
+    db_url: str | None = Field(None, description="SQLAlchemy URL; overrides db_path")
+    db_busy_timeout_ms: int = Field(30_000, ge=0, le=600_000)
+
+    ray_address: str | None = Field(
+        None, description="Ray cluster address; None (and no RAY_ADDRESS) starts a local instance"
+    )
+    ray_num_cpus: int | None = Field(None, ge=1, le=4096, description="CPUs of a local Ray instance")
+
+    host: str = "127.0.0.1"
+    port: int = Field(8000, ge=1, le=65535)
+
+    # None: use each mission's own `homogeneous_counts`; a list overrides missions
+    # that do not set the field themselves ([] turns the baseline off).
+    homogeneous_counts: list[int] | None = None
+
+    task_max_retries: int = Field(3, ge=0, le=20, description="Ray retries after worker death")
+    cancel_grace_s: float = Field(10.0, ge=0.0, le=600.0, description="then force-kill the worker")
+    render_images: bool = Field(True, description="render a PNG per design in the worker")
+    paused: bool = Field(
+        False, description="accept and store missions but dispatch none (maintenance / API-only)"
+    )
+    max_body_bytes: int = Field(1_048_576, ge=1024, le=1 << 30)
+    poll_interval_s: float = Field(0.2, gt=0.0, le=10.0)
+
+    @field_validator("homogeneous_counts", mode="before")
+    @classmethod
+    def _parse_counts(cls, value: object) -> object:
+        # Accept "1,2,4" from the environment as well as JSON lists.
+        if isinstance(value, str) and not value.strip().startswith("["):
+            return [int(v) for v in value.split(",") if v.strip()]
+        return value
+
+    @field_validator("homogeneous_counts")
+    @classmethod
+    def _positive_counts(cls, value: list[int] | None) -> list[int] | None:
+        if value is not None and any(n < 1 for n in value):
+            raise ValueError("homogeneous_counts must be positive integers")
+        return value
+
+    @property
+    def database_url(self) -> str:
+        return self.db_url or f"sqlite:///{self.db_path}"
+
+    @property
+    def effective_ray_address(self) -> str | None:
+        """The cluster to join, or None for a new local instance."""
+        return self.ray_address or os.environ.get("RAY_ADDRESS") or None

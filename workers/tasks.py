@@ -1,0 +1,155 @@
+"""Ray task per design search, streaming one message per evaluated topology.
+
+`design_search` is a Ray streaming generator (a generator remote function). It
+runs `core.design.search.search` in a helper thread and relays its records, so
+the task's own thread stays free to receive Ray's cancellation: `ray.cancel`
+interrupts the relay loop, which sets the `should_stop` flag that the search
+polls between topologies and inside the NLopt callbacks, then waits for the
+search thread to return. The C++/NLopt loop therefore really stops; if it did
+not, the controller force-kills the worker after a grace period.
+
+Messages (plain dicts, so the controller needs no class from here):
+- {"type": "topology", "record": TopologyRecord as JSON, "pid", "node"}
+- {"type": "artifacts", "stl", "glb", "png" (bytes or None), "error"}  (best design only)
+- {"type": "end", "status": "succeeded" | "infeasible", "reason", "pid", "node"}
+An exception in the search fails the task (not retried: Ray retries worker death only).
+"""
+from __future__ import annotations
+
+import os
+import queue
+import socket
+import threading
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import ray
+
+# How long the relay waits for the search thread after a stop request.
+STOP_JOIN_S = 30.0
+_POLL_S = 0.1
+
+
+def relay(
+    produce: Callable[[Callable[[], bool]], Iterator[Any]],
+    stop_join_s: float = STOP_JOIN_S,
+) -> Iterator[tuple[str, Any]]:
+    """Run `produce(should_stop)` in a thread; yield ("item", x) per item, then ("end", None).
+
+    An exception in the producer is re-raised here. If this generator is closed or
+    interrupted (Ray cancellation), the producer is told to stop and joined.
+    """
+    items: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=64)
+    stop = threading.Event()
+
+    def put(message: tuple[str, Any]) -> None:
+        while not stop.is_set():
+            try:
+                items.put(message, timeout=_POLL_S)
+                return
+            except queue.Full:
+                continue
+
+    def work() -> None:
+        try:
+            for item in produce(stop.is_set):
+                if stop.is_set():
+                    return
+                put(("item", item))
+            put(("end", None))
+        except BaseException as exc:  # noqa: BLE001 - handed to the consumer thread
+            put(("error", exc))
+
+    thread = threading.Thread(target=work, name="design-search", daemon=True)
+    thread.start()
+    try:
+        while True:
+            try:
+                kind, value = items.get(timeout=_POLL_S)
+            except queue.Empty:
+                continue
+            if kind == "error":
+                raise value
+            yield kind, value
+            if kind == "end":
+                return
+    finally:
+        stop.set()
+        thread.join(stop_join_s)
+
+
+def design_artifacts(design: dict[str, Any], depth_m: float, render: bool) -> dict[str, Any]:
+    """Mesh (STL, GLB) and picture (PNG) of a best design; errors are reported, not raised."""
+    out: dict[str, Any] = {"type": "artifacts", "stl": None, "glb": None, "png": None, "error": None}
+    try:
+        from workers.artifacts import mesh_bytes, render_png
+
+        out["stl"], out["glb"] = mesh_bytes(design, depth_m)
+        if render:
+            out["png"] = render_png(design, depth_m)
+    except Exception as exc:  # noqa: BLE001 - a design without a picture is still a design
+        out["error"] = f"{type(exc).__name__}: {exc}"
+    return out
+
+
+def search_messages(
+    mission_spec: dict[str, Any],
+    mass_limit_kg: float,
+    depth_m: float,
+    *,
+    render: bool = True,
+) -> Iterator[dict[str, Any]]:
+    """The message stream of one design search (the body of the Ray task)."""
+    from core.design.search import search
+    from core.errors import InfeasibleError
+    from core.mission.spec import Mission
+
+    mission = Mission.model_validate(mission_spec)
+    where = {"pid": os.getpid(), "node": socket.gethostname()}
+    best: dict[str, Any] | None = None
+    last_reason: str | None = None
+    count = 0
+
+    def produce(should_stop: Callable[[], bool]) -> Iterator[Any]:
+        return search(mission, mass_limit_kg, depth_m, should_stop=should_stop)
+
+    stream = relay(produce)
+    try:
+        for kind, record in stream:
+            if kind == "end":
+                break
+            count += 1
+            if record.design is not None:
+                best = record.design
+            last_reason = record.reason or last_reason
+            yield {"type": "topology", "record": record.model_dump(mode="json"), **where}
+    except InfeasibleError as exc:
+        yield {"type": "end", "status": "infeasible", "reason": str(exc), **where}
+        return
+    finally:
+        stream.close()  # on cancellation: stop and join the search thread now
+    if best is None:
+        reason = last_reason or "no topology was feasible"
+        yield {
+            "type": "end",
+            "status": "infeasible",
+            "reason": f"no feasible design among {count} topologies: {reason}",
+            **where,
+        }
+        return
+    yield design_artifacts(best, depth_m, render)
+    yield {"type": "end", "status": "succeeded", "reason": None, **where}
+
+
+@ray.remote(num_cpus=1, max_retries=3, num_returns="streaming")
+def design_search(
+    mission_spec: dict[str, Any], mass_limit_kg: float, depth_m: float, render: bool = True
+) -> Iterator[dict[str, Any]]:
+    """Ray task: one design search, one CPU, retried on worker death."""
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:  # pragma: no cover - torch is a dependency
+        pass
+    yield from search_messages(mission_spec, mass_limit_kg, depth_m, render=render)
