@@ -1,0 +1,129 @@
+"""solve_fleet: problem (15)–(20) from a candidate table to a fleet and a schedule."""
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from core.fleet.candidate import Candidate
+from core.fleet.problem import Excluded, build_problem
+from core.fleet.schedule import VehicleSchedule, fill_deepest_first, vehicle_schedules
+from core.fleet.search import REL_GAP, SearchStats, minimal_time
+from core.mission.spec import DepthBin
+
+DAY_S = 86400.0
+
+
+@dataclass(frozen=True)
+class FleetEntry:
+    """One design in the fleet: how many, and what each vehicle of it does."""
+
+    design_id: str
+    count: int
+    mass_kg: float  # per vehicle
+    depth_m: float
+    sorties_per_vehicle: int
+    working_time_s: float  # per vehicle
+    area_by_bin_m2: tuple[float, ...]  # all vehicles of this design together
+
+
+@dataclass(frozen=True)
+class FleetSolution:
+    mission_time_s: float  # T*: the exact completion time of this fleet
+    lower_bound_s: float  # no fleet finishes by this time (T* − lower ≤ gap·T*)
+    fleet: tuple[FleetEntry, ...]
+    schedule: tuple[VehicleSchedule, ...]
+    bins: tuple[DepthBin, ...]
+    excluded: tuple[Excluded, ...]
+    mass_budget_kg: float
+    nodes_expanded: int
+    feasibility_checks: int
+    seconds: float
+
+    @property
+    def mission_time_days(self) -> float:
+        return self.mission_time_s / DAY_S
+
+    @property
+    def total_mass_kg(self) -> float:
+        return sum(e.count * e.mass_kg for e in self.fleet)
+
+    @property
+    def counts(self) -> dict[str, int]:
+        return {e.design_id: e.count for e in self.fleet}
+
+    def to_json(self) -> dict[str, Any]:
+        """The shape of `auvfleet fleet --json` (issue 5 item 6)."""
+        return {
+            "mission_time_days": self.mission_time_days,
+            "fleet": [
+                {
+                    "design_id": e.design_id,
+                    "count": e.count,
+                    "sorties_per_vehicle": e.sorties_per_vehicle,
+                    "working_time_days": e.working_time_s / DAY_S,
+                }
+                for e in self.fleet
+            ],
+            "excluded": [{"design_id": x.design_id, "reason": x.reason} for x in self.excluded],
+            "bins": [
+                {
+                    "lo_m": b.lo_m,
+                    "hi_m": b.hi_m,
+                    "area_km2": b.area_m2 / 1e6,
+                    "surveyed_km2": {
+                        e.design_id: e.area_by_bin_m2[k] / 1e6 for e in self.fleet if e.area_by_bin_m2[k] > 0
+                    },
+                }
+                for k, b in enumerate(self.bins)
+            ],
+            "solver": {"nodes_expanded": self.nodes_expanded, "seconds": self.seconds},
+        }
+
+
+def solve_fleet(
+    candidates: Iterable[Candidate | Mapping[str, Any]],
+    bins: Iterable[DepthBin | Mapping[str, Any]],
+    mass_budget_kg: float,
+    charge_time_s: float,
+    *,
+    rel_gap: float = REL_GAP,
+) -> FleetSolution:
+    """Fleet of least mission time within the mass budget (eqs. 15–20, Alg. 1).
+
+    Raises InputError for malformed input and InfeasibleError when no fleet can
+    cover the deepest bin within the budget (the message says which)."""
+    start = time.perf_counter()
+    p = build_problem(candidates, bins, mass_budget_kg, charge_time_s)
+    stats = SearchStats()
+    opt = minimal_time(p, stats, rel_gap)
+    assign = fill_deepest_first(p, opt.counts, opt.time_s)
+    schedule = vehicle_schedules(p, opt.counts, assign)
+    first = {v.design_id: v for v in schedule if v.index == 0}
+    fleet = tuple(
+        FleetEntry(
+            design_id=p.candidates[i].id,
+            count=int(opt.counts[i]),
+            mass_kg=p.candidates[i].mass_kg,
+            depth_m=p.candidates[i].depth_m,
+            sorties_per_vehicle=first[p.candidates[i].id].sorties,
+            working_time_s=first[p.candidates[i].id].working_time_s,
+            area_by_bin_m2=tuple(float(x) for x in assign[i]),
+        )
+        for i in np.flatnonzero(opt.counts)
+    )
+    return FleetSolution(
+        mission_time_s=opt.time_s,
+        lower_bound_s=opt.lower_bound_s,
+        fleet=fleet,
+        schedule=tuple(schedule),
+        bins=p.bins,
+        excluded=p.excluded,
+        mass_budget_kg=p.mass_budget_kg,
+        nodes_expanded=stats.nodes_expanded,
+        feasibility_checks=stats.feasibility_checks,
+        seconds=time.perf_counter() - start,
+    )
