@@ -67,6 +67,7 @@ log = logging.getLogger("auvfleet.controller")
 ACTIVE_STATES = ("queued", "running", "solving_fleet", "cancelling")
 FINISHED_DESIGN_STATES = ("succeeded", "infeasible", "failed")
 DAY_S = 86_400.0
+GRAPH_KEYS = ("format", "nodes", "edges", "next_id", "derivation", "grammar_version")
 
 
 def spec_hash(spec: dict[str, Any]) -> str:
@@ -475,11 +476,7 @@ class Controller:
             if m is None or m.state != "solving_fleet":
                 return
             spec = MissionSpec.model_validate(m.spec)
-            pairs = [(t, t.design) for t in m.tasks]
-            for _, d in pairs:
-                s.expunge(d)
-            for t, _ in pairs:
-                s.expunge(t)
+            pairs = [(t, t.design) for t in m.tasks]  # detached (loaded) when the session closes
         started = time.perf_counter()
         try:
             result = self._solve_fn(spec, pairs)
@@ -512,7 +509,7 @@ def _store_best(d: Design, rec: dict[str, Any]) -> None:
     design = rec["design"]
     candidate = design.get("candidate") or {}
     d.design_json = design
-    d.graph = design.get("graph")
+    d.graph = design.get("graph") or {k: design[k] for k in GRAPH_KEYS if k in design}
     d.theta = design.get("theta")
     d.metrics = design.get("metrics")
     d.candidate = candidate
@@ -534,46 +531,60 @@ def candidate_of(d: Design) -> Any:
 
 def solve_mission_fleet(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]]) -> dict[str, Any]:
     """Fleet row fields: the heterogeneous fleet on the library and the Table II baseline."""
-    from core.fleet import homogeneous_table, solve_fleet
+    from core.fleet import solve_fleet
 
     library = [d for t, d in pairs if t.kind == "library"]
     usable = [d for d in library if d.status == "succeeded" and d.candidate]
     excluded = [
-        {"design_id": d.id, "mass_limit_kg": d.mass_limit_kg, "depth_m": d.depth_m,
-         "status": d.status, "reason": d.error}
+        {"design_id": str(d.id), "mass_limit_kg": d.mass_limit_kg, "depth_m": d.depth_m,
+         "status": d.status, "reason": d.error or d.status}
         for d in library if d not in usable
     ]
     if not usable:
         raise InfeasibleError("no library design is available (all failed or infeasible)")
     candidates = [candidate_of(d) for d in usable]
     solution = solve_fleet(candidates, spec.depth_bins(), spec.fleet_mass_kg, spec.charge_time_s)
-    sol = jsonable(solution)
-    homogeneous = [(t, d) for t, d in pairs if t.kind == "homogeneous"]
-    table = homogeneous_rows(spec, homogeneous, homogeneous_table)
-    t_star = float(_field(solution, "T", "t_star_s", "mission_time_s"))
     return {
-        "mission_time_s": t_star,
-        "mission_time_days": t_star / DAY_S,
-        "counts": jsonable(_field(solution, "counts")),
-        "sorties": jsonable(_field(solution, "sorties")),
-        "schedule": jsonable(_field(solution, "schedule")),
-        "solution": sol,
+        "mission_time_s": float(solution.mission_time_s),
+        "mission_time_days": float(solution.mission_time_s) / DAY_S,
+        "counts": {e.design_id: int(e.count) for e in solution.fleet},
+        "sorties": {e.design_id: int(e.sorties_per_vehicle) for e in solution.fleet},
+        "schedule": jsonable(solution.schedule),
+        "solution": {**solution.to_json(), "mission_time_s": float(solution.mission_time_s),
+                     "lower_bound_s": float(solution.lower_bound_s),
+                     "total_mass_kg": float(solution.total_mass_kg),
+                     "fleet_entries": jsonable(solution.fleet)},
         "candidates": [c.to_dict() for c in candidates],
-        "homogeneous": table,
-        "excluded": excluded + jsonable(_field(solution, "excluded", default=[])),
+        "homogeneous": homogeneous_rows(spec, [(t, d) for t, d in pairs if t.kind == "homogeneous"]),
+        "excluded": excluded + [{"design_id": x.design_id, "reason": x.reason, "status": "excluded"}
+                                for x in solution.excluded],
     }
 
 
-def _field(obj: Any, *names: str, default: Any = ...) -> Any:
-    for name in names:
-        if isinstance(obj, dict) and name in obj:
-            return obj[name]
-        if hasattr(obj, name):
-            return getattr(obj, name)
-    if default is not ...:
-        return default
-    raise AttributeError(f"fleet solution has none of {names}")
+def homogeneous_rows(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]]) -> list[dict[str, Any]]:
+    """Table II: for each N, N identical vehicles of the design made for fleet_mass/N at full depth.
 
+    With one design type and a budget of N × its mass, the exact solver uses all N
+    vehicles (one more vehicle never lengthens the mission), so its T* is that fleet's time.
+    """
+    from core.fleet import solve_fleet
 
-def homogeneous_rows(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]], table_fn: Any) -> list[dict[str, Any]]:
-    raise NotImplementedError  # filled in once core.fleet.homogeneous lands
+    rows = []
+    for t, d in sorted(pairs, key=lambda p: p[0].vehicle_count or 0):
+        row: dict[str, Any] = {"vehicle_count": t.vehicle_count, "mass_per_vehicle_kg": t.mass_limit_kg,
+                               "design_id": str(d.id), "mission_time_s": None, "mission_time_days": None,
+                               "sorties_per_vehicle": None, "reason": None}
+        if d.status != "succeeded" or not d.candidate:
+            row["reason"] = f"design {d.status}" + (f": {d.error}" if d.error else "")
+        else:
+            candidate = candidate_of(d)
+            try:
+                sol = solve_fleet([candidate], spec.depth_bins(), t.vehicle_count * candidate.mass_kg * (1 + 1e-9),
+                                  spec.charge_time_s)
+                row["mission_time_s"] = float(sol.mission_time_s)
+                row["mission_time_days"] = float(sol.mission_time_s) / DAY_S
+                row["sorties_per_vehicle"] = int(sol.fleet[0].sorties_per_vehicle) if sol.fleet else None
+            except (InfeasibleError, InputError) as exc:
+                row["reason"] = str(exc)
+        rows.append(row)
+    return rows

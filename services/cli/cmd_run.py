@@ -1,0 +1,78 @@
+"""`auvfleet run MISSION.yaml`: the whole pipeline in this process (no HTTP server).
+
+Same database, controller and Ray tasks as the service. An unfinished mission with
+the same spec in the database is resumed rather than started again; stored designs
+are reused either way (the design cache).
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+
+def register(subparsers) -> None:  # noqa: ANN001
+    p = subparsers.add_parser("run", help="run a mission end to end in-process and print the fleet")
+    p.add_argument("mission", help="mission YAML or JSON file")
+    p.add_argument("--db", default=None, metavar="PATH", help="SQLite file (default ./auvfleet.db)")
+    p.add_argument("--ray-address", default=None, metavar="ADDR", help="join this Ray cluster")
+    p.add_argument("--json", action="store_true", help="print the fleet as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:  # noqa: ANN001
+    from sqlalchemy import select
+
+    from core.mission.spec import load_mission
+    from services.controller import ACTIVE_STATES, Controller, spec_hash
+    from services.db import repository as repo
+    from services.db.engine import open_database
+    from services.db.migrate import upgrade
+    from services.db.models import Mission
+    from services.settings import Settings
+
+    from ._client import ProgressBar, fleet_text, progress_line
+
+    mission = load_mission(args.mission)
+    overrides = {k: v for k, v in {"db_path": args.db, "ray_address": args.ray_address}.items() if v}
+    settings = Settings(**overrides)
+    db = open_database(settings.database_url, settings.db_busy_timeout_ms)
+    upgrade(db)
+    controller = Controller(db, settings)
+    started = time.perf_counter()
+    controller.start(background=False)
+    digest = spec_hash(mission.model_dump(mode="json"))
+    with db.read_session() as s:
+        unfinished = s.scalars(select(Mission.id).where(
+            Mission.spec_hash == digest, Mission.state.in_(ACTIVE_STATES)).order_by(Mission.id)).first()
+    mission_id = unfinished if unfinished is not None else controller.submit(mission)[0]
+    print(f"mission {mission_id} ({'resumed' if unfinished else 'new'}), database {settings.database_url}",
+          file=sys.stderr)
+    bar = ProgressBar()
+
+    def show() -> None:
+        with db.read_session() as s:
+            bar.show(progress_line(repo.mission_detail(s, repo.get_mission(s, mission_id), controller.parallelism)))
+
+    try:
+        state = controller.run_until_done(mission_id, on_progress=show)
+    finally:
+        bar.close()
+        controller.stop()
+    wall = time.perf_counter() - started
+    with db.read_session() as s:
+        m = repo.get_mission(s, mission_id)
+        reason = m.reason
+        fleet = repo.fleet_detail(m.fleet) if m.fleet is not None else None
+    db.dispose()
+    if fleet is None:
+        print(f"mission {mission_id} {state}: {reason}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(json.dumps({"mission_id": mission_id, "wall_s": wall, **fleet}, indent=2))
+    else:
+        print(fleet_text(fleet))
+        if reason:
+            print(f"\nnote: {reason}")
+        print(f"\nmission {mission_id} {state} in {wall:.0f} s wall time")
+    return 0

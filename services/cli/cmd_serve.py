@@ -1,0 +1,34 @@
+"""`auvfleet serve`: the REST API + controller (embedded default: local Ray, ./auvfleet.db)."""
+from __future__ import annotations
+
+
+def register(subparsers) -> None:  # noqa: ANN001
+    p = subparsers.add_parser("serve", help="run the batch service (FastAPI + controller + Ray)")
+    p.add_argument("--host", default=None, help="bind address (default from AUVFLEET_HOST, 127.0.0.1)")
+    p.add_argument("--port", type=int, default=None, help="port (default from AUVFLEET_PORT, 8000)")
+    p.add_argument("--db", default=None, metavar="PATH", help="SQLite file (default ./auvfleet.db)")
+    p.add_argument("--ray-address", default=None, metavar="ADDR",
+                   help="join this Ray cluster (default: RAY_ADDRESS, else a new local instance)")
+    p.add_argument("--log-level", default="info", choices=["critical", "error", "warning", "info", "debug"])
+    p.set_defaults(func=run)
+
+
+def settings_from_args(args):  # noqa: ANN001, ANN201
+    from services.settings import Settings
+
+    overrides = {k: v for k, v in {"host": args.host, "port": args.port, "db_path": args.db,
+                                   "ray_address": args.ray_address}.items() if v is not None}
+    return Settings(**overrides)
+
+
+def run(args) -> int:  # noqa: ANN001
+    import logging
+
+    import uvicorn
+
+    from services.api.app import create_app
+
+    settings = settings_from_args(args)
+    logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level=args.log_level)
+    return 0

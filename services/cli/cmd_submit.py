@@ -1,0 +1,53 @@
+"""`auvfleet submit MISSION.yaml [--server URL] [--wait]`: POST a mission, optionally follow it."""
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+from ._client import ProgressBar, add_server_argument, progress_line, request
+
+
+def register(subparsers) -> None:  # noqa: ANN001
+    p = subparsers.add_parser("submit", help="submit a mission to the batch service")
+    p.add_argument("mission", help="mission YAML or JSON file")
+    add_server_argument(p)
+    p.add_argument("--wait", action="store_true", help="show a live progress bar until the mission ends")
+    p.add_argument("--idempotency-key", default=None, help="the same key returns the same mission")
+    p.add_argument("--poll", type=float, default=1.0, help="seconds between polls with --wait")
+    p.set_defaults(func=run)
+
+
+def follow(server: str | None, mission_id: int, poll_s: float) -> dict:
+    bar = ProgressBar()
+    try:
+        while True:
+            detail = request("GET", server, f"/v1/missions/{mission_id}").json()
+            bar.show(progress_line(detail))
+            if detail["state"] in ("succeeded", "failed", "cancelled"):
+                return detail
+            time.sleep(poll_s)
+    finally:
+        bar.close()
+
+
+def run(args) -> int:  # noqa: ANN001
+    from core.mission.spec import load_mission
+
+    mission = load_mission(args.mission)  # validated locally first: errors name the field
+    headers = {"Idempotency-Key": args.idempotency_key} if args.idempotency_key else {}
+    response = request("POST", args.server, "/v1/missions", json=mission.model_dump(mode="json"),
+                       headers=headers)
+    summary = response.json()
+    print(f"mission {summary['id']} {summary['state']}: {response.headers.get('Location')}")
+    if not args.wait:
+        return 0
+    detail = follow(args.server, summary["id"], args.poll)
+    print(f"mission {detail['id']} {detail['state']}" + (f": {detail['reason']}" if detail.get("reason") else ""))
+    if detail["state"] == "succeeded":
+        fleet = request("GET", args.server, f"/v1/missions/{detail['id']}/fleet").json()
+        print(f"mission time {fleet['mission_time_days']:.1f} days; "
+              f"fleet {json.dumps({k: v for k, v in fleet['counts'].items() if v})}")
+        return 0
+    sys.stdout.flush()
+    return 1
