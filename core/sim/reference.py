@@ -21,7 +21,7 @@ Tensor = torch.Tensor
 
 
 def _t(x: Any) -> Tensor:
-    return x if isinstance(x, Tensor) else torch.as_tensor(np.asarray(x), dtype=torch.float64)
+    return x if isinstance(x, Tensor) else torch.as_tensor(np.array(x, dtype=np.float64))
 
 
 def _bernstein3(b: Tensor, t: Tensor) -> Tensor:
@@ -35,7 +35,7 @@ def hydro_wrench(vertices: Tensor, faces: Any, nu: Tensor, cg: Tensor, rho: floa
     c = _t(curves.as_array() if isinstance(curves, DragCurves) else curves)
     cd, cl, v_eps, clamp = c[0:4], c[4:8], c[8], c[9]
     x, nu, cg = _t(vertices), _t(nu), _t(cg)
-    f = torch.as_tensor(np.asarray(faces), dtype=torch.long)
+    f = torch.as_tensor(np.array(faces, dtype=np.int64))
     a, b, cc = x[f[:, 0]], x[f[:, 1]], x[f[:, 2]]
     cr = torch.linalg.cross(b - a, cc - a, dim=1)
     twice_area = torch.linalg.vector_norm(cr, dim=1)
