@@ -1,0 +1,97 @@
+"""Mesh export and pictures, through the library and the `auvfleet` CLI."""
+from __future__ import annotations
+
+import io
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from core.geometry.export import mesh_bytes
+from core.geometry.vehicle import assemble
+from core.grammar import Design
+from services.cli.main import main
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "examples" / "designs"
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def example(name: str) -> Path:
+    return EXAMPLES / f"{name}.json"
+
+
+@pytest.mark.parametrize("fmt", ["stl", "glb"])
+def test_export_bytes_reload_to_the_same_mesh(catalog, fmt):
+    d = Design.from_json(json.loads(example("hover_survey").read_text()))
+    v = assemble(d, d.theta, depth_m=600.0, catalog=catalog)
+    mesh = trimesh.load(io.BytesIO(mesh_bytes(v.vertices, v.faces, fmt)), file_type=fmt, force="mesh")
+    assert len(mesh.vertices) == len(v.vertices) and len(mesh.faces) == len(v.faces)
+    assert mesh.is_watertight
+    # same points (STL stores float32)
+    ours = np.unique(np.round(v.vertices.numpy(), 5), axis=0)
+    theirs = np.unique(np.round(np.asarray(mesh.vertices), 5), axis=0)
+    np.testing.assert_allclose(ours, theirs, atol=2e-5)
+    assert mesh.volume == pytest.approx(float(v.envelope_volume), rel=1e-5)
+
+
+def test_cli_export_stl_and_glb(tmp_path, catalog, capsys):
+    d = Design.from_json(json.loads(example("remus_like").read_text()))
+    v = assemble(d, d.theta, depth_m=100.0, catalog=catalog)
+    for suffix in ("stl", "glb"):
+        out = tmp_path / f"remus.{suffix}"
+        assert main(["export", str(example("remus_like")), "-o", str(out)]) == 0
+        mesh = trimesh.load(out, force="mesh")
+        assert len(mesh.vertices) == len(v.vertices)
+        assert len(mesh.faces) == len(v.faces)
+
+
+def test_cli_render_writes_a_png(tmp_path):
+    out = tmp_path / "design.png"
+    assert main(["render", str(example("sampled_seed7")), "-o", str(out), "--depth-m", "400"]) == 0
+    data = out.read_bytes()
+    assert data[:8] == PNG_MAGIC and len(data) > 20_000
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(out)
+    assert img.shape[0] > 300 and img.shape[1] > 500
+    # the battery yellow and the thruster red are in the picture
+    rgb = img[..., :3]
+    yellow = (rgb[..., 0] > 0.85) & (rgb[..., 1] > 0.65) & (rgb[..., 2] < 0.3)
+    red = (rgb[..., 0] > 0.75) & (rgb[..., 1] < 0.3) & (rgb[..., 2] < 0.3)
+    assert yellow.sum() > 200 and red.sum() > 50
+
+
+def test_cli_bad_input_exits_2_with_one_line(tmp_path):
+    cases = [
+        ["render", str(tmp_path / "missing.json"), "-o", str(tmp_path / "x.png")],
+        ["export", str(example("remus_like")), "-o", str(tmp_path / "x.obj")],
+        ["export", str(example("remus_like")), "-o", str(tmp_path / "x.stl"), "--depth-m", "0"],
+    ]
+    for argv in cases:
+        r = subprocess.run([sys.executable, "-m", "services.cli.main", *argv], capture_output=True, text=True,
+                           cwd=ROOT, timeout=120)
+        assert r.returncode == 2, (argv, r.stderr)
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("auvfleet: error:"), r.stderr
+    bad = tmp_path / "bad.json"
+    data = json.loads(example("remus_like").read_text())
+    key = next(k for k in data["theta"] if k.endswith(".length"))
+    data["theta"][key] = -1.0
+    bad.write_text(json.dumps(data))
+    assert main(["export", str(bad), "-o", str(tmp_path / "y.stl")]) == 2
+
+
+def test_examples_are_current(catalog):
+    """The committed example files load, and the REMUS-like one is L 1.6 m, D 0.19 m."""
+    for path in EXAMPLES.glob("*.json"):
+        d = Design.from_json(json.loads(path.read_text()))
+        assert d.theta is not None
+    d = Design.from_json(json.loads(example("remus_like").read_text()))
+    v = assemble(d, d.theta, depth_m=100.0, catalog=catalog)
+    assert float(v.length) == pytest.approx(1.60) and float(v.max_diameter) == pytest.approx(0.19)
+    assert all(x <= 0 for x in v.fit.tolist())
