@@ -6,7 +6,7 @@ import hashlib
 import json
 from typing import Any
 
-from core.grammar.graph import DesignGraph, Node
+from core.grammar.graph import DesignGraph
 
 _MIRROR_SIDE = {"port": "starboard", "starboard": "port"}
 _FORMAT = "auvfleet-topology/1"
