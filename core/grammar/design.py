@@ -40,6 +40,12 @@ class Design:
     grammar: Grammar = field(default=None, compare=False, repr=False)  # type: ignore[assignment]
     catalog: Catalog = field(default=None, compare=False, repr=False)  # type: ignore[assignment]
 
+    def __post_init__(self) -> None:
+        if self.grammar is None or self.catalog is None:
+            g, c = resolve(self.grammar, self.catalog)
+            object.__setattr__(self, "grammar", g)
+            object.__setattr__(self, "catalog", c)
+
     # ---- construction ---------------------------------------------------------
     @classmethod
     def start(cls, grammar: Grammar | None = None, catalog: Catalog | None = None) -> "Design":
