@@ -64,9 +64,9 @@ def _draw_3d(ax, vehicle: Vehicle) -> None:
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
-    ax.set_box_aspect(tuple(hi - lo), zoom=1.6)
+    ax.set_box_aspect(tuple(hi - lo), zoom=1.15)
+    ax.set_proj_type("ortho")
     ax.view_init(elev=20, azim=-65)
-    ax.set_xlabel("x (m)")
     ax.set_yticks([])
     ax.set_zticks([])
 
@@ -90,10 +90,12 @@ def _draw_side(ax, vehicle: Vehicle) -> None:
             n = np.array([-u[1], u[0]])
             p0 = np.array([c[0], -c[2]])
             corners = [p0 - 0.5 * L * u - rad * n, p0 + 0.5 * L * u - rad * n, p0 + 0.5 * L * u + rad * n, p0 - 0.5 * L * u + rad * n]
-            ax.add_patch(Polygon(corners, closed=True, facecolor=COLOURS["thruster"], alpha=0.9))
+            ax.add_patch(Polygon(corners, closed=True, facecolor=COLOURS["thruster"], edgecolor="#333333",
+                                 linewidth=0.6, alpha=0.9))
             ax.annotate("", xy=p0 + 0.9 * L * u, xytext=p0, arrowprops=dict(arrowstyle="->", color="#801010"))
         else:
-            ax.add_patch(Rectangle((c[0] - 0.5 * L, -rad), L, 2 * rad, facecolor=COLOURS[pl.kind], alpha=0.9))
+            ax.add_patch(Rectangle((c[0] - 0.5 * L, -rad), L, 2 * rad, facecolor=COLOURS[pl.kind],
+                                   edgecolor="#333333", linewidth=0.6, alpha=0.9))
     ax.plot([_np(vehicle.cg)[0]], [-_np(vehicle.cg)[2]], "k+", ms=10, label="CG")
     ax.plot([_np(vehicle.cb)[0]], [-_np(vehicle.cb)[2]], "o", mfc="none", mec="k", ms=7, label="CB")
     ax.set_aspect("equal")
@@ -111,7 +113,7 @@ def _draw_side(ax, vehicle: Vehicle) -> None:
 def render_vehicle(vehicle: Vehicle, path: str | Path, title: str | None = None, *, dpi: int = 120) -> Path:
     """Draw an assembled vehicle to `path` (PNG, or any format matplotlib knows by suffix)."""
     fig = plt.figure(figsize=(9, 6))
-    grid = fig.add_gridspec(2, 1, height_ratios=(1.1, 1))
+    grid = fig.add_gridspec(2, 1, height_ratios=(0.9, 1))
     ax3 = fig.add_subplot(grid[0], projection="3d")
     _draw_3d(ax3, vehicle)
     ax2 = fig.add_subplot(grid[1])
