@@ -76,6 +76,7 @@ def brute_force(
     full = np.flatnonzero(reach[:, -1] > 0)
     n_full = np.floor(p.budget / p.mass[full])
     t_cap = float(np.min(time_for_area(need[0] / n_full, rate[full], ts[full], tt[full], tc)))
+    t_cap = t_cap * (1 + 1e-9) + 1.0  # a little beyond, against rounding at the end point
     cyc = tt + ts + tc
     pts = [np.array([0.0, t_cap])]
     for i in range(p.n):

@@ -20,6 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+# An area a rounding error above k full sorties needs k sorties, not k + 1.
+_CEIL_RTOL = 1e-12
+
 
 @dataclass(frozen=True)
 class SortiePlan:
@@ -61,7 +64,7 @@ def time_for_area(area_m2, rate, t_survey, t_transit, t_charge):
     Needs q = area/r of survey time: N = ⌈q/ts⌉ sorties, the last one partial, so
     T = (N−1)·c + tt + (q − (N−1)·ts)."""
     q = np.asarray(area_m2, dtype=float) / rate
-    n = np.maximum(np.ceil(q / t_survey), 1.0)
+    n = np.maximum(np.ceil(q / t_survey * (1 - _CEIL_RTOL)), 1.0)
     cycle = t_transit + t_survey + t_charge
     return np.where(q > 0, (n - 1) * cycle + t_transit + (q - (n - 1) * t_survey), 0.0)
 
@@ -69,7 +72,7 @@ def time_for_area(area_m2, rate, t_survey, t_transit, t_charge):
 def sorties_for_area(area_m2, rate, t_survey):
     """Fewest sorties that survey `area_m2`: ⌈area/(r·ts)⌉ (0 for no area)."""
     q = np.asarray(area_m2, dtype=float) / rate
-    return np.where(q > 0, np.maximum(np.ceil(q / t_survey), 1.0), 0.0).astype(int)
+    return np.where(q > 0, np.maximum(np.ceil(q / t_survey * (1 - _CEIL_RTOL)), 1.0), 0.0).astype(int)
 
 
 def breakpoints(lo: float, hi: float, t_survey, t_transit, t_charge) -> np.ndarray:
