@@ -12,7 +12,8 @@ DEFAULT_DEPTH_M = 100.0
 
 
 def load_design_file(path: str | Path):
-    """(Design, raw JSON) from a design JSON file (`Design.to_json` format)."""
+    """(Design, raw JSON) from a design JSON file (`Design.to_json`, or a search result
+    holding it under "graph")."""
     from core.grammar import Design
 
     p = Path(path)
@@ -22,7 +23,11 @@ def load_design_file(path: str | Path):
         data = json.loads(p.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise InputError("design", f"{p} is not valid JSON: {e}") from None
-    design = Design.from_json(data)
+    graph = data
+    if isinstance(data, dict) and "nodes" not in data and isinstance(data.get("graph"), dict):
+        # a search result: the design graph nested under "graph"
+        graph = {**data["graph"], "theta": data.get("theta", data["graph"].get("theta"))}
+    design = Design.from_json(graph)
     if design.theta is None:
         design = design.with_default_theta()
     return design, data

@@ -95,3 +95,19 @@ def test_examples_are_current(catalog):
     v = assemble(d, d.theta, depth_m=100.0, catalog=catalog)
     assert float(v.length) == pytest.approx(1.60) and float(v.max_diameter) == pytest.approx(0.19)
     assert all(x <= 0 for x in v.fit.tolist())
+
+
+def test_search_result_json_and_its_depth(tmp_path):
+    from services.cli.cmd_render import depth_of, load_design_file
+
+    d = json.loads(example("remus_like").read_text())
+    nested = {"graph": {k: v for k, v in d.items() if k != "theta"}, "theta": d["theta"],
+              "candidate": {"depth_m": 800.0}}
+    path = tmp_path / "result.json"
+    path.write_text(json.dumps(nested))
+    design, data = load_design_file(path)
+    assert design.theta == Design.from_json(d).theta
+    assert depth_of(data, None) == 800.0
+    assert depth_of(data, 250.0) == 250.0
+    assert depth_of({}, None) == 100.0
+    assert main(["export", str(path), "-o", str(tmp_path / "r.stl")]) == 0
