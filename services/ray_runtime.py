@@ -28,6 +28,12 @@ def ensure_ray(settings: Settings) -> None:
         ray.init(address=address, log_to_driver=False, configure_logging=False)
 
 
+def shutdown_ray(settings: Settings) -> None:
+    """Stop the local instance this process started (a cluster is left running)."""
+    if ray.is_initialized() and settings.effective_ray_address is None:
+        ray.shutdown()
+
+
 def ray_status() -> dict[str, Any]:
     """{"ok", "cpus", "address"} of the connected cluster (ok=False if not connected)."""
     if not ray.is_initialized():

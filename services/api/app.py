@@ -16,6 +16,7 @@ from starlette.concurrency import run_in_threadpool
 from ..controller import Controller
 from ..db.engine import open_database
 from ..db.migrate import upgrade
+from ..ray_runtime import shutdown_ray
 from ..settings import Settings
 from . import designs, health, missions
 from .errors import BodySizeLimit, install_error_handlers
@@ -38,6 +39,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             yield
         finally:
             controller.stop()
+            shutdown_ray(settings)
             db.dispose()
 
     app = FastAPI(

@@ -31,7 +31,14 @@ def _design(session: Session, design_id: int):  # noqa: ANN202
     return d
 
 
-@router.get("", response_model=DesignPage, responses={422: {"model": ErrorOut}},
+_by_id = {"design_id": "$response.body#/items/0/id"}
+
+
+@router.get("", operation_id="list_designs", response_model=DesignPage, responses={200: {"description": "a page of designs", "links": {
+                "GetDesign": {"operationId": "get_design", "parameters": _by_id},
+                "GetMesh": {"operationId": "get_mesh", "parameters": _by_id},
+                "GetImage": {"operationId": "get_image", "parameters": _by_id}}},
+                422: {"model": ErrorOut}},
             summary="Query the library by mass limit, depth rating and survey rate")
 def list_designs(
     session: Annotated[Session, Depends(get_session)],
@@ -53,7 +60,7 @@ def list_designs(
     return {"items": items, "total": total, "offset": offset, "limit": limit}
 
 
-@router.get("/{design_id}", response_model=DesignDetail, responses=_errors,
+@router.get("/{design_id}", operation_id="get_design", response_model=DesignDetail, responses=_errors,
             summary="A design: graph, θ, metrics, candidate record, topology evaluations")
 def get_design(design_id: DesignId, session: Annotated[Session, Depends(get_session)]) -> dict:
     return repo.design_detail(session, _design(session, design_id))
@@ -64,6 +71,7 @@ MESH_TYPES = {"stl": "model/stl", "glb": "model/gltf-binary"}
 
 @router.get(
     "/{design_id}/mesh",
+    operation_id="get_mesh",
     response_class=Response,
     responses={200: {"content": {t: {} for t in MESH_TYPES.values()}, "description": "the mesh"},
                **_errors},
@@ -84,6 +92,7 @@ def get_mesh(
 
 @router.get(
     "/{design_id}/image",
+    operation_id="get_image",
     response_class=Response,
     responses={200: {"content": {"image/png": {}}, "description": "a PNG picture"}, **_errors},
     summary="A picture of the design (PNG)",

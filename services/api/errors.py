@@ -52,7 +52,10 @@ def install_error_handlers(app: FastAPI) -> None:
         errors = exc.errors()
         first = errors[0] if errors else {"loc": ("body",), "msg": "invalid request"}
         location, field = _split_loc(first.get("loc", ()))
-        if first.get("type") == "json_invalid":
+        if first.get("type") == "model_attributes_type" and field == "body":
+            message = ("the body must be a JSON object of mission fields "
+                       "(send it with Content-Type: application/json)")
+        elif first.get("type") == "json_invalid":
             message = f"the body is not valid JSON: {first.get('ctx', {}).get('error', first.get('msg'))}"
         else:
             message = f"{field}: {_clean(str(first.get('msg', 'invalid')))}"
@@ -82,6 +85,10 @@ def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(StarletteHTTPException)
     async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
         message = exc.detail if isinstance(exc.detail, str) else json.dumps(exc.detail)
+        if exc.status_code == 400 and "parsing the body" in message:
+            # e.g. bytes that are not UTF-8: still bad input in the body
+            return error_json(422, "the body is not valid JSON (UTF-8 text expected)",
+                              field="body", location="body")
         return error_json(exc.status_code, message, headers=getattr(exc, "headers", None))
 
     @app.exception_handler(Exception)

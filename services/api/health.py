@@ -12,7 +12,7 @@ from .schemas import HealthOut
 router = APIRouter(tags=["health"])
 
 
-@router.get("/healthz", response_model=HealthOut, responses={503: {"model": HealthOut}},
+@router.get("/healthz", operation_id="healthz", response_model=HealthOut, responses={503: {"model": HealthOut}},
             summary="Database, Ray and controller status (503 when degraded)")
 def healthz(request: Request) -> JSONResponse:
     db = request.app.state.db

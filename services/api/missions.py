@@ -36,11 +36,22 @@ def _mission(session: Session, mission_id: int):  # noqa: ANN202
     return m
 
 
+_by_id = {"mission_id": "$response.body#/id"}
+_links = {
+    "GetMission": {"operationId": "get_mission", "parameters": _by_id},
+    "CancelMission": {"operationId": "cancel_mission", "parameters": _by_id},
+    "MissionDesigns": {"operationId": "mission_designs", "parameters": _by_id},
+    "MissionFleet": {"operationId": "mission_fleet", "parameters": _by_id},
+}
+
+
 @router.post(
     "",
     status_code=202,
+    operation_id="submit_mission",
     response_model=MissionSummary,
-    responses={409: {"model": ErrorOut}, 413: {"model": ErrorOut}, 422: {"model": ErrorOut}},
+    responses={202: {"description": "accepted; Location names the mission", "links": _links},
+               409: {"model": ErrorOut}, 413: {"model": ErrorOut}, 422: {"model": ErrorOut}},
     summary="Submit a mission (the mission YAML schema, as JSON)",
 )
 def submit_mission(
@@ -62,7 +73,7 @@ def submit_mission(
     return repo.mission_summary(_mission(session, mission_id))
 
 
-@router.get("", response_model=MissionPage, responses={422: {"model": ErrorOut}},
+@router.get("", operation_id="list_missions", response_model=MissionPage, responses={422: {"model": ErrorOut}},
             summary="List missions, newest first (keyset pagination)")
 def list_missions(
     session: Annotated[Session, Depends(get_session)],
@@ -74,7 +85,7 @@ def list_missions(
     return {"items": items, "next_cursor": next_cursor}
 
 
-@router.get("/{mission_id}", response_model=MissionDetail, responses=_errors,
+@router.get("/{mission_id}", operation_id="get_mission", response_model=MissionDetail, responses=_errors,
             summary="State and per-design progress (topologies done / budget, best rate, ETA)")
 def get_mission(
     mission_id: MissionId,
@@ -84,7 +95,7 @@ def get_mission(
     return repo.mission_detail(session, _mission(session, mission_id), controller.parallelism)
 
 
-@router.post("/{mission_id}/cancel", status_code=202, response_model=MissionSummary,
+@router.post("/{mission_id}/cancel", operation_id="cancel_mission", status_code=202, response_model=MissionSummary,
              responses={**_errors, 409: {"model": ErrorOut}}, summary="Cancel a mission")
 def cancel_mission(
     mission_id: MissionId,
@@ -96,14 +107,14 @@ def cancel_mission(
     return repo.mission_summary(_mission(session, mission_id))
 
 
-@router.get("/{mission_id}/designs", response_model=MissionDesigns, responses=_errors,
+@router.get("/{mission_id}/designs", operation_id="mission_designs", response_model=MissionDesigns, responses=_errors,
             summary="The designs of a mission (library and homogeneous baseline)")
 def mission_designs(mission_id: MissionId, session: Annotated[Session, Depends(get_session)]) -> dict:
     m = _mission(session, mission_id)
     return {"mission_id": m.id, "items": repo.mission_designs(session, m)}
 
 
-@router.get("/{mission_id}/fleet", response_model=FleetOut,
+@router.get("/{mission_id}/fleet", operation_id="mission_fleet", response_model=FleetOut,
             responses={**_errors, 409: {"model": ErrorOut}},
             summary="The optimal fleet, its mission time and the homogeneous table")
 def mission_fleet(mission_id: MissionId, session: Annotated[Session, Depends(get_session)]) -> dict:

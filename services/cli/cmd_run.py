@@ -29,6 +29,7 @@ def run(args) -> int:  # noqa: ANN001
     from services.db.engine import open_database
     from services.db.migrate import upgrade
     from services.db.models import Mission
+    from services.ray_runtime import shutdown_ray
     from services.settings import Settings
 
     from ._client import ProgressBar, fleet_text, progress_line
@@ -59,6 +60,7 @@ def run(args) -> int:  # noqa: ANN001
     finally:
         bar.close()
         controller.stop()
+        shutdown_ray(settings)
     wall = time.perf_counter() - started
     with db.read_session() as s:
         m = repo.get_mission(s, mission_id)
