@@ -7,7 +7,6 @@ Eq. (20) is also sufficient: see schedule.py, which fills the bins deepest first
 """
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
