@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -153,13 +154,11 @@ py::tuple hydro_wrench(const py::object& vertices, const py::object& faces, cons
   F64 Jcg({py::ssize_t(6), py::ssize_t(3)});
   double *pw = w.mutable_data(), *pnu = Jnu.mutable_data(), *pv = Jv.mutable_data(),
          *pcg = Jcg.mutable_data();
+  std::unique_ptr<double[]> scratch(new double[18 * static_cast<size_t>(m.V)]);  // zeroed inside
   {
     py::gil_scoped_release nogil;
-    std::memset(pnu, 0, sizeof(double) * 36);
-    std::memset(pv, 0, sizeof(double) * 18 * m.V);
-    std::memset(pcg, 0, sizeof(double) * 18);
     auv::hull_wrench<true>(m.verts.data(), m.V, m.faces.data(), m.F, nu_a.data(), cg_a.data(),
-                           rho_v, cv, pw, pnu, pv, pcg);
+                           rho_v, cv, pw, pnu, pv, pcg, scratch.get());
   }
   check_finite_out(pw, 6, "vertices");
   check_finite_out(pnu, 36, "vertices");

@@ -46,10 +46,9 @@ inline void bernstein3(const double b[4], double t, double& val, double& der) {
   der = 3.0 * ((b[1] - b[0]) * s * s + 2.0 * (b[2] - b[1]) * t * s + (b[3] - b[2]) * t * t);
 }
 
-// Wrench of one face. If JAC, also the 6x3 blocks d(F,M)/d(v), d(w), d(a), d(b), d(c), d(cg).
-// Jacobian blocks are [F-rows 0..2 ; M-rows 3..5] as two M3 each.
+// Derivatives of one face's force w.r.t. its local variables u (= v_rel) and cr (= (b-a)x(c-a)).
 struct FaceJac {
-  M3 Fv, Mv, Fw, Mw, Fa, Ma, Fb, Mb, Fc, Mc, Fg, Mg;
+  M3 Fu, Fcr;
 };
 
 template <bool JAC>
@@ -83,87 +82,99 @@ inline void face_wrench(V3 a, V3 b, V3 c, V3 v, V3 w, V3 cg, double rho, const C
   const double ph_c = -(2.0 / kPi) * (1.0 - cv.clamp) / std::sqrt(1.0 - ct * ct);
   // d Cd/d ph = sign(ph) Bd'(|ph|)   (Bd'(0) = 0 for the presets, so no kink at 0)
   const double Cd_ph = (ph > 0 ? 1.0 : (ph < 0 ? -1.0 : 0.0)) * Cd_t;
-  // dG/dc = (Cd_ph d - Cl_ph n) dph/dc
+  // h = dG/dc = (Cd_ph d - Cl_ph n) dph/dc
   const V3 h = ph_c * (Cd_ph * d - Cl_ph * n);
 
-  // --- w.r.t. u (n fixed) ---
-  // dd/du = (I - d d^T)/se ; dc/du = (n - c d)^T / se
-  M3 Pd = (-1.0 / se) * outer(d, d);
-  Pd.m[0][0] += 1.0 / se;
-  Pd.m[1][1] += 1.0 / se;
-  Pd.m[2][2] += 1.0 / se;
+  // w.r.t. u (n fixed): dd/du = (I - d d^T)/se, dc/du = (n - c d)^T/se, dk/du = rho A u^T,
+  // dF/du = G (dk/du) + k (Cd dd/du + h dc/du)
   const V3 dc_du = (1.0 / se) * (n - cn * d);
-  // dG/du = Cd dd/du + h dc/du ; dk/du = rho A u^T ; dF/du = G dk/du + k dG/du
-  const M3 dF_du = outer(G, rho * A * u) + k * (Cd * Pd + outer(h, dc_du));
-
-  // --- w.r.t. n (u fixed): dc/dn = d^T ; dG/dn = h d^T - Cl I ---
-  M3 dF_dn = k * outer(h, d);
-  dF_dn.m[0][0] -= k * Cl;
-  dF_dn.m[1][1] -= k * Cl;
-  dF_dn.m[2][2] -= k * Cl;
-  // dF/dA = 1/2 rho |u|^2 G ; dA/dcr = n^T/2 ; dn/dcr = (I - n n^T)/L
-  M3 Pn = (-1.0 / L) * outer(n, n);
-  Pn.m[0][0] += 1.0 / L;
-  Pn.m[1][1] += 1.0 / L;
-  Pn.m[2][2] += 1.0 / L;
-  const M3 dF_dcr = matmul(dF_dn, Pn) + outer((0.5 * rho * s2) * G, 0.5 * n);
-
-  // u = -v + S(r) w - ... : du/dv = -I, du/dw = S(r), du/dr = -S(w)
-  J->Fv = -1.0 * dF_du;
-  J->Fw = mul_skew_right(dF_du, r);
-  const M3 dF_dr = -1.0 * mul_skew_right(dF_du, w);
-  // M = r x F : dM = S(r) dF - S(F) dr
-  J->Mv = mul_skew_left(r, J->Fv);
-  J->Mw = mul_skew_left(r, J->Fw);
-
-  // cr = (b-a)x(c-a): dcr/da = S(c-b), dcr/db = -S(c-a), dcr/dc = S(b-a) ; dr/d(a,b,c) = I/3
-  const M3 Fr3 = (1.0 / 3.0) * dF_dr;
-  const M3 SF3 = (1.0 / 3.0) * skew(F);
-  J->Fa = mul_skew_right(dF_dcr, c - b) + Fr3;
-  J->Fb = (-1.0) * mul_skew_right(dF_dcr, e2) + Fr3;
-  J->Fc = mul_skew_right(dF_dcr, e1) + Fr3;
-  J->Ma = mul_skew_left(r, J->Fa) + (-1.0) * SF3;
-  J->Mb = mul_skew_left(r, J->Fb) + (-1.0) * SF3;
-  J->Mc = mul_skew_left(r, J->Fc) + (-1.0) * SF3;
-  // dr/dcg = -I
-  J->Fg = -1.0 * dF_dr;
-  J->Mg = mul_skew_left(r, J->Fg) + skew(F);
+  const V3 kCd_d = (k * Cd / se) * d;
+  const V3 rAu = (rho * A) * u;
+  M3 Fu;
+  for (int i = 0; i < 3; ++i) {
+    const double Gi = comp(G, i), hi = k * comp(h, i), di = comp(kCd_d, i);
+    Fu.m[i][0] = Gi * rAu.x + hi * dc_du.x - di * d.x;
+    Fu.m[i][1] = Gi * rAu.y + hi * dc_du.y - di * d.y;
+    Fu.m[i][2] = Gi * rAu.z + hi * dc_du.z - di * d.z;
+    Fu.m[i][i] += k * Cd / se;
+  }
+  // w.r.t. cr: dk/dcr = q n^T and dn/dcr = (I - n n^T)/L with q = k/L = rho |u|^2/4, and
+  // dG/dn = h d^T - Cl I; together dF/dcr = q [Cd d n^T + h (d - c n)^T - Cl I]
+  const double q = 0.25 * rho * s2;
+  const V3 qCd_d = (q * Cd) * d, qh = q * h, dp = d - cn * n;
+  M3 Fcr;
+  for (int i = 0; i < 3; ++i) {
+    const double a1 = comp(qCd_d, i), a2 = comp(qh, i);
+    Fcr.m[i][0] = a1 * n.x + a2 * dp.x;
+    Fcr.m[i][1] = a1 * n.y + a2 * dp.y;
+    Fcr.m[i][2] = a1 * n.z + a2 * dp.z;
+    Fcr.m[i][i] -= q * Cl;
+  }
+  J->Fu = Fu;
+  J->Fcr = Fcr;
 }
 
-// Sum over faces, eq. (10)-(11). Outputs must be zeroed by the caller when JAC:
-// Jnu[6*6], Jv[6*V*3] (index (i*V + vertex)*3 + k), Jcg[6*3].
+// Sum over faces, eqs. (10)-(11). When JAC the outputs are filled (no need to zero them):
+// Jnu[6*6], Jv[6*V*3] (index (i*V + vertex)*3 + k), Jcg[6*3]; scratch[18*V] is workspace.
+// Chain rule per face, from dF/du and dF/dcr:
+//   u = -v - w x r:      dF/dv = -dF/du,  dF/dw = dF/du S(r),  dF/dr = -dF/du S(w)
+//   cr = (b-a)x(c-a):    dcr/da = S(c-b), dcr/db = S(a-c), dcr/dc = S(b-a);  dr/d(a,b,c) = I/3
+//   so dF/da + dF/db + dF/dc = dF/dr (moving the face moves only r)
+//   M = r x F:           dM/dX = S(r) dF/dX - S(F) dr/dX
 template <bool JAC>
 inline void hull_wrench(const double* verts, int64_t V, const int64_t* faces, int64_t Fn,
                         const double* nu, const double* cg_p, double rho, const Curves& cv,
-                        double* wrench, double* Jnu, double* Jv, double* Jcg) {
+                        double* wrench, double* Jnu, double* Jv, double* Jcg,
+                        double* scratch = nullptr) {
   const V3 v = v3(nu), w = v3(nu + 3), cg = v3(cg_p);
   V3 Fs{0, 0, 0}, Ms{0, 0, 0};
   FaceJac J;
+  M3 SFu = zeros3(), SrFu = zeros3(), SFuSr = zeros3(), SrFuSr = zeros3();  // sums for J_nu
+  if (JAC)
+    for (int64_t i = 0; i < 18 * V; ++i) scratch[i] = 0.0;  // [V][6][3]
   for (int64_t f = 0; f < Fn; ++f) {
     const int64_t ia = faces[3 * f], ib = faces[3 * f + 1], ic = faces[3 * f + 2];
+    const V3 a = v3(verts + 3 * ia), b = v3(verts + 3 * ib), c = v3(verts + 3 * ic);
     V3 F, M;
-    face_wrench<JAC>(v3(verts + 3 * ia), v3(verts + 3 * ib), v3(verts + 3 * ic), v, w, cg, rho,
-                     cv, F, M, &J);
+    face_wrench<JAC>(a, b, c, v, w, cg, rho, cv, F, M, &J);
     Fs = Fs + F;
     Ms = Ms + M;
-    if (JAC) {
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) {
-          Jnu[i * 6 + j] += J.Fv.m[i][j];
-          Jnu[i * 6 + 3 + j] += J.Fw.m[i][j];
-          Jnu[(i + 3) * 6 + j] += J.Mv.m[i][j];
-          Jnu[(i + 3) * 6 + 3 + j] += J.Mw.m[i][j];
-          Jcg[i * 3 + j] += J.Fg.m[i][j];
-          Jcg[(i + 3) * 3 + j] += J.Mg.m[i][j];
-          Jv[(i * V + ia) * 3 + j] += J.Fa.m[i][j];
-          Jv[(i * V + ib) * 3 + j] += J.Fb.m[i][j];
-          Jv[(i * V + ic) * 3 + j] += J.Fc.m[i][j];
-          Jv[((i + 3) * V + ia) * 3 + j] += J.Ma.m[i][j];
-          Jv[((i + 3) * V + ib) * 3 + j] += J.Mb.m[i][j];
-          Jv[((i + 3) * V + ic) * 3 + j] += J.Mc.m[i][j];
-        }
-      }
+    if (!JAC) continue;
+    const V3 r = (1.0 / 3.0) * (a + b + c) - cg;
+    // J_nu pieces: dF/du, S(r) dF/du, dF/du S(r), S(r) dF/du S(r)
+    M3 FuSr;
+    for (int i = 0; i < 3; ++i) set_row(FuSr, i, cross(row(J.Fu, i), r));
+    SFu = SFu + J.Fu;
+    SrFu = SrFu + mul_skew_left(r, J.Fu);
+    SFuSr = SFuSr + FuSr;
+    SrFuSr = SrFuSr + mul_skew_left(r, FuSr);
+    // vertex blocks of F: Da = dF/dcr S(c-b) + dF/dr/3, Db likewise, Dc = dF/dr - Da - Db
+    M3 Da, Db, Dc;
+    const V3 eA = c - b, eB = a - c;
+    for (int i = 0; i < 3; ++i) {
+      const V3 g = row(J.Fcr, i);
+      const V3 fr = cross(w, row(J.Fu, i));  // row i of dF/dr = -dF/du S(w)
+      const V3 fr3 = (1.0 / 3.0) * fr;
+      const V3 da = cross(g, eA) + fr3, db = cross(g, eB) + fr3;
+      set_row(Da, i, da);
+      set_row(Db, i, db);
+      set_row(Dc, i, fr - da - db);
     }
+    // vertex blocks of M: S(r) D - S(F)/3
+    const M3 SF3 = (1.0 / 3.0) * skew(F);
+    const M3 MA = mul_skew_left(r, Da), MB = mul_skew_left(r, Db), MC = mul_skew_left(r, Dc);
+    double* pa = scratch + 18 * ia;
+    double* pb = scratch + 18 * ib;
+    double* pc = scratch + 18 * ic;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        pa[3 * i + j] += Da.m[i][j];
+        pb[3 * i + j] += Db.m[i][j];
+        pc[3 * i + j] += Dc.m[i][j];
+        pa[9 + 3 * i + j] += MA.m[i][j] - SF3.m[i][j];
+        pb[9 + 3 * i + j] += MB.m[i][j] - SF3.m[i][j];
+        pc[9 + 3 * i + j] += MC.m[i][j] - SF3.m[i][j];
+      }
   }
   wrench[0] = Fs.x;
   wrench[1] = Fs.y;
@@ -171,6 +182,23 @@ inline void hull_wrench(const double* verts, int64_t V, const int64_t* faces, in
   wrench[3] = Ms.x;
   wrench[4] = Ms.y;
   wrench[5] = Ms.z;
+  if (!JAC) return;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      Jnu[i * 6 + j] = -SFu.m[i][j];         // dF/dv
+      Jnu[i * 6 + 3 + j] = SFuSr.m[i][j];    // dF/dw
+      Jnu[(i + 3) * 6 + j] = -SrFu.m[i][j];  // dM/dv
+      Jnu[(i + 3) * 6 + 3 + j] = SrFuSr.m[i][j];  // dM/dw
+    }
+  for (int i = 0; i < 18; ++i) Jcg[i] = 0.0;
+  // [V][6][3] -> [6][V][3]; dr/dcg = -I and translation invariance give J_cg = -sum_vertices J_v
+  for (int64_t p = 0; p < V; ++p)
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const double x = scratch[18 * p + 3 * i + j];
+        Jv[(i * V + p) * 3 + j] = x;
+        Jcg[i * 3 + j] -= x;
+      }
 }
 
 }  // namespace auv
