@@ -1,0 +1,232 @@
+"""End to end through a real uvicorn server, local Ray and a temp SQLite file, with the real
+design search on a tiny budget: results, consistency, cache, cancellation, worker death, CLI."""
+from __future__ import annotations
+
+import io
+import math
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+import trimesh
+from _service_missions import tiny_mission
+from _service_server import Server, wait_for
+
+from core.fleet import Candidate, solve_fleet
+from core.mission.spec import Mission
+
+pytestmark = pytest.mark.timeout(600)
+DONE = ("succeeded", "failed", "cancelled")
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("e2e")
+    srv = Server(tmp / "e2e.db", tmp / "server.log").start()
+    yield srv
+    srv.stop()
+
+
+@pytest.fixture(scope="module")
+def finished(server):
+    """The tiny mission, run to the end once for the tests below."""
+    with server.client() as c:
+        r = c.post("/v1/missions", json=tiny_mission("e2e"))
+        assert r.status_code == 202, r.text
+        detail = wait_for(c, r.json()["id"], DONE, timeout_s=400)
+    assert detail["state"] == "succeeded", (detail.get("reason"), server.log())
+    return detail
+
+
+def _db(server) -> sqlite3.Connection:
+    return sqlite3.connect(f"file:{server.db_path}?mode=ro", uri=True, timeout=30)
+
+
+def _cpu_ticks(pid: int) -> int | None:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except (FileNotFoundError, ProcessLookupError):
+        return None
+    return int(fields[11]) + int(fields[12])  # utime + stime
+
+
+def test_mission_succeeds_and_results_agree(server, finished):
+    mission_id = finished["id"]
+    progress = finished["progress"]
+    assert progress["designs_total"] == 4  # N=4 → 1000 kg at full depth is a library design
+    assert all(d["status"] in ("succeeded", "infeasible") for d in progress["designs"])
+    assert all(0 < d["topologies_done"] <= d["topologies_budget"] == 2 for d in progress["designs"])
+    with server.client() as c:
+        designs = c.get(f"/v1/missions/{mission_id}/designs").json()["items"]
+        fleet = c.get(f"/v1/missions/{mission_id}/fleet").json()
+        stored = {d["design"]["id"]: c.get(f"/v1/designs/{d['design']['id']}").json() for d in designs}
+        # Every design of the fleet exists, succeeded, and belongs to this mission.
+        library_ids = {str(d["design"]["id"]) for d in designs if d["kind"] == "library"}
+        assert fleet["counts"] and set(fleet["counts"]) <= library_ids
+        for design_id, count in fleet["counts"].items():
+            d = stored[int(design_id)]
+            assert count >= 1 and d["status"] == "succeeded" and d["candidate"]
+            assert d["survey_rate_m2s"] == pytest.approx(d["candidate"]["survey_rate_m2s"])
+            assert d["evaluations"] and max(e["index"] for e in d["evaluations"]) < 2
+
+        # The mission time is the solver's answer on the stored candidate records.
+        spec = Mission.model_validate(finished["spec"])
+        candidates = [Candidate.from_mapping({**d["candidate"], "id": str(i), "depth_m": d["depth_m"]})
+                      for i, d in stored.items()
+                      if d["status"] == "succeeded" and str(i) in library_ids]
+        again = solve_fleet(candidates, spec.depth_bins(), spec.fleet_mass_kg, spec.charge_time_s)
+        assert fleet["mission_time_s"] == pytest.approx(again.mission_time_s, rel=1e-9)
+        assert fleet["counts"] == {e.design_id: e.count for e in again.fleet}
+        assert fleet["mission_time_days"] == pytest.approx(fleet["mission_time_s"] / 86400)
+        mass = sum(n * stored[int(i)]["candidate"]["mass_kg"] for i, n in fleet["counts"].items())
+        assert mass <= spec.fleet_mass_kg + 1e-6
+
+        # Table II row for N = 4: four identical 1000 kg / 1000 m vehicles.
+        (row,) = fleet["homogeneous"]
+        assert row["vehicle_count"] == 4 and row["mass_per_vehicle_kg"] == pytest.approx(1000.0)
+        homo = stored[int(row["design_id"])]
+        if homo["status"] == "succeeded":
+            one = Candidate.from_mapping({**homo["candidate"], "id": "h", "depth_m": homo["depth_m"]})
+            t = solve_fleet([one], spec.depth_bins(), 4 * one.mass_kg * (1 + 1e-9), spec.charge_time_s)
+            assert row["mission_time_s"] == pytest.approx(t.mission_time_s, rel=1e-9)
+            assert row["mission_time_s"] >= fleet["mission_time_s"] * (1 - 1e-9)
+
+        # Mesh and picture of a fleet design.
+        design_id = int(next(iter(fleet["counts"])))
+        stl = c.get(f"/v1/designs/{design_id}/mesh", params={"format": "stl"})
+        assert stl.status_code == 200 and stl.headers["content-type"] == "model/stl"
+        mesh = trimesh.load(io.BytesIO(stl.content), file_type="stl")
+        assert mesh.is_watertight and mesh.volume > 0
+        glb = c.get(f"/v1/designs/{design_id}/mesh", params={"format": "glb"})
+        assert glb.status_code == 200 and glb.content[:4] == b"glTF"
+        png = c.get(f"/v1/designs/{design_id}/image")
+        assert png.status_code == 200 and png.headers["content-type"] == "image/png"
+        assert png.content[:8] == b"\x89PNG\r\n\x1a\n" and len(png.content) > 1000
+
+        # The library query finds the designs by range, sorted.
+        page = c.get("/v1/designs", params={"mass_min": 600, "sort": "-survey_rate_m2s"}).json()
+        assert page["items"] and all(d["mass_limit_kg"] >= 600 for d in page["items"])
+        rates = [d["survey_rate_m2s"] for d in page["items"]]
+        assert rates == sorted(rates, reverse=True)
+        deep = c.get("/v1/designs", params={"depth_min": 1000, "depth_max": 1000}).json()
+        assert {d["depth_m"] for d in deep["items"]} == {1000.0}
+
+
+def test_identical_mission_reuses_every_design(server, finished):
+    with _db(server) as db:
+        before = dict(db.execute("SELECT id, submissions FROM designs"))
+    with server.client() as c:
+        t = time.monotonic()
+        r = c.post("/v1/missions", json=tiny_mission("e2e-again"))  # the name is not a design input
+        detail = wait_for(c, r.json()["id"], DONE, timeout_s=60)
+        elapsed = time.monotonic() - t
+        assert detail["state"] == "succeeded"
+        assert all(d["cached"] for d in detail["progress"]["designs"])
+        first = {d["design_id"] for d in finished["progress"]["designs"]}
+        assert {d["design_id"] for d in detail["progress"]["designs"]} == first
+        f1 = c.get(f"/v1/missions/{finished['id']}/fleet").json()
+        f2 = c.get(f"/v1/missions/{detail['id']}/fleet").json()
+    with _db(server) as db:
+        after = dict(db.execute("SELECT id, submissions FROM designs"))
+    assert after == before, "no design task may run for an identical mission"
+    assert f2["mission_time_s"] == f1["mission_time_s"] and f2["counts"] == f1["counts"]
+    assert elapsed < 20
+
+
+def test_cancel_mid_run_stops_the_tasks(server):
+    with server.client() as c:
+        r = c.post("/v1/missions", json=tiny_mission("to-cancel", seed=11, topologies=60,
+                                                      homogeneous_counts=[]))
+        mission_id = r.json()["id"]
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            detail = c.get(f"/v1/missions/{mission_id}").json()
+            if any(d["topologies_done"] >= 1 for d in detail["progress"]["designs"]):
+                break
+            time.sleep(0.3)
+        with _db(server) as db:
+            pids = [p for (p,) in db.execute(
+                "SELECT DISTINCT d.worker_pid FROM designs d JOIN design_tasks t ON t.design_id = d.id "
+                "WHERE t.mission_id = ? AND d.status = 'running' AND d.worker_pid IS NOT NULL", (mission_id,))]
+        assert pids, "a design should be running"
+        t = time.monotonic()
+        assert c.post(f"/v1/missions/{mission_id}/cancel").json()["state"] in ("cancelling", "cancelled")
+        detail = wait_for(c, mission_id, ("cancelled",), timeout_s=30)
+        stopped_after = time.monotonic() - t
+        assert all(d["status"] == "cancelled" for d in detail["progress"]["designs"])
+        assert c.post(f"/v1/missions/{mission_id}/cancel").status_code == 409
+
+    # The workers stop computing (their CPU time stops growing) ...
+    time.sleep(0.5)
+    ticks = {p: _cpu_ticks(p) for p in pids}
+    time.sleep(2.0)
+    for pid, before in ticks.items():
+        now = _cpu_ticks(pid)
+        assert before is None or now is None or now - before <= 10, f"worker {pid} still busy"
+    # ... and no further rows appear.
+    with _db(server) as db:
+        q = ("SELECT COUNT(*) FROM topology_evaluations e JOIN design_tasks t ON t.design_id = e.design_id "
+             "WHERE t.mission_id = ?")
+        rows = db.execute(q, (mission_id,)).fetchone()[0]
+        time.sleep(2.0)
+        assert db.execute(q, (mission_id,)).fetchone()[0] == rows
+    assert stopped_after < 30
+
+
+def test_worker_death_is_retried(server):
+    with server.client() as c:
+        r = c.post("/v1/missions", json=tiny_mission("worker-death", seed=23, topologies=3,
+                                                      homogeneous_counts=[]))
+        mission_id = r.json()["id"]
+        victim = None
+        deadline = time.monotonic() + 180
+        while victim is None and time.monotonic() < deadline:
+            with _db(server) as db:
+                victim = db.execute(
+                    "SELECT d.id, d.worker_pid FROM designs d JOIN design_tasks t ON t.design_id = d.id "
+                    "WHERE t.mission_id = ? AND d.status = 'running' AND d.worker_pid IS NOT NULL "
+                    "AND d.topologies_done >= 1 AND d.topologies_done < d.budget", (mission_id,)).fetchone()
+            time.sleep(0.2)
+        assert victim is not None, "no design was caught mid-search"
+        design_id, pid = victim
+        os.kill(pid, signal.SIGKILL)
+        detail = wait_for(c, mission_id, DONE, timeout_s=300)
+        assert detail["state"] == "succeeded", detail.get("reason")
+        d = c.get(f"/v1/designs/{design_id}").json()
+    assert d["status"] in ("succeeded", "infeasible")
+    assert d["submissions"] == 1, "Ray retried the task; the controller did not resubmit it"
+    indices = [e["index"] for e in d["evaluations"]]
+    assert indices == list(range(len(indices))) and len(indices) == d["topologies_done"]
+    with _db(server) as db:
+        (new_pid,) = db.execute("SELECT worker_pid FROM designs WHERE id = ?", (design_id,)).fetchone()
+    assert new_pid != pid
+
+
+def test_cli_submit_status_fleet_of(server, finished, tmp_path):
+    import yaml
+
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump(tiny_mission("e2e")))
+    cli = [sys.executable, "-m", "services.cli.main"]
+    env = {**os.environ, "AUVFLEET_SERVER": server.url}
+    out = subprocess.run([*cli, "submit", str(path), "--wait", "--poll", "0.3"], env=env,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "succeeded" in out.stdout and "mission time" in out.stdout
+    assert "topologies" in out.stderr  # the progress bar
+    mission_id = out.stdout.split()[1]
+    status = subprocess.run([*cli, "status", mission_id], env=env, capture_output=True, text=True, timeout=60)
+    assert status.returncode == 0 and "succeeded" in status.stdout and "library" in status.stdout
+    fleet = subprocess.run([*cli, "fleet-of", mission_id], env=env, capture_output=True, text=True, timeout=60)
+    assert fleet.returncode == 0 and "Mission time" in fleet.stdout and "TABLE II" in fleet.stdout
+    days = float(fleet.stdout.split("Mission time:")[1].split()[0])
+    with server.client() as c:
+        assert math.isclose(days, c.get(f"/v1/missions/{mission_id}/fleet").json()["mission_time_days"],
+                            abs_tol=0.05)
+    missing = subprocess.run([*cli, "status", "987654"], env=env, capture_output=True, text=True, timeout=60)
+    assert missing.returncode == 2 and "not found" in missing.stderr and missing.stderr.count("\n") == 1

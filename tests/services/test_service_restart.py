@@ -1,0 +1,58 @@
+"""Restart: SIGKILL the server mid-mission, start it again on the same database; the mission
+resumes and finishes, and the designs stored before the kill are not recomputed."""
+from __future__ import annotations
+
+import sqlite3
+import time
+
+import pytest
+from _service_missions import tiny_mission
+from _service_server import Server, wait_for
+
+pytestmark = pytest.mark.timeout(600)
+
+
+def _designs(db_path) -> dict[int, tuple[str, int, str | None]]:
+    with sqlite3.connect(f"file:{db_path}?mode=ro", uri=True, timeout=30) as db:
+        return {i: (s, n, f) for i, s, n, f in db.execute(
+            "SELECT id, status, submissions, finished_at FROM designs")}
+
+
+def test_kill_and_restart_resumes_without_recomputing(tmp_path):
+    db_path = tmp_path / "restart.db"
+    server = Server(db_path, tmp_path / "server.log").start()
+    try:
+        with server.client() as c:
+            r = c.post("/v1/missions", json=tiny_mission("restart", seed=5, topologies=3,
+                                                          homogeneous_counts=[8]))
+            mission_id = r.json()["id"]
+            deadline = time.monotonic() + 300
+            done = {}
+            while time.monotonic() < deadline:
+                done = {i: v for i, v in _designs(db_path).items() if v[0] in ("succeeded", "infeasible")}
+                if done:
+                    break
+                time.sleep(0.2)
+            assert done, "no design finished before the deadline"
+            state = c.get(f"/v1/missions/{mission_id}").json()["state"]
+        assert state == "running", "the mission must still be running when the server is killed"
+        server.kill()
+        before = _designs(db_path)  # after the kill: nothing writes any more
+        unfinished = [i for i, v in before.items() if v[0] not in ("succeeded", "infeasible")]
+        assert unfinished, "some designs must still be missing"
+
+        server.start()
+        with server.client() as c:
+            detail = wait_for(c, mission_id, ("succeeded", "failed", "cancelled"), timeout_s=400)
+            assert detail["state"] == "succeeded", detail.get("reason")
+            assert c.get(f"/v1/missions/{mission_id}/fleet").status_code == 200
+        after = _designs(db_path)
+    finally:
+        server.stop()
+    for i, (status, submissions, finished_at) in before.items():
+        if status in ("succeeded", "infeasible"):
+            # Stored before the kill: kept as is, never resubmitted.
+            assert after[i] == (status, submissions, finished_at)
+        else:
+            assert after[i][1] == submissions + 1, "a missing design is resubmitted once"
+            assert after[i][0] in ("succeeded", "infeasible")
