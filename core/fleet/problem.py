@@ -16,6 +16,8 @@ from core.mission.spec import DepthBin
 
 # Masses are summed in floating point; a fleet within budget·(1 + MASS_RTOL) fits.
 MASS_RTOL = 1e-12
+# The dominance test compares all pairs of candidates.
+MAX_CANDIDATES = 5000
 
 
 @dataclass(frozen=True)
@@ -90,6 +92,8 @@ def build_problem(
     """Validate, exclude unusable candidates (with reasons) and sort; raise
     InfeasibleError when no fleet can cover the deepest bin within the budget."""
     cands = as_candidates(candidates)
+    if len(cands) > MAX_CANDIDATES:
+        raise InputError("candidates", f"at most {MAX_CANDIDATES} candidates, got {len(cands)}")
     bins = as_bins(bins)
     budget = _check_scalar(mass_budget_kg, "mass_budget_kg", positive=True)
     t_charge = _check_scalar(charge_time_s, "charge_time_s", positive=False)

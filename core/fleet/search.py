@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from core.errors import AuvfleetError
 from core.fleet.closed_form import breakpoint_count, breakpoints
 from core.fleet.completion import completion_time
 from core.fleet.problem import FleetProblem
@@ -19,6 +20,8 @@ from core.fleet.problem import FleetProblem
 REL_GAP = 1e-9
 # Bisect over the exact breakpoints of the a_i(T) once the bracket holds at most this many.
 _BREAKPOINT_LIMIT = 100_000
+# Memory guard: nodes generated from one front in one step.
+_MAX_NODES = 20_000_000
 # Slack that only weakens the bound pruning (never the exact tests) against rounding.
 _BOUND_SLACK = 1e-12
 
@@ -64,7 +67,9 @@ def feasible_fleet(p: FleetProblem, time_limit_s: float, stats: SearchStats | No
       feasible completion. Once every type with ℓ > j is processed, ρ_{s,j} = 0 and
       this is the exact test A ≥ D_j of eq. (20): A then equals the tail sum j, since
       every vehicle so far reaches deeper than bin j (the sort).
-    * Success / area clipping. A node with A ≥ D_0 (the whole area) is feasible as
+    * Success / area clipping. Type s is tried k = 0..min(budget room, the least k
+      with A + k·a_s ≥ D_0): a larger k only adds mass to a node that is already a
+      success (below). A node with A ≥ D_0 (the whole area) is feasible as
       it stands: the tails it has crossed passed their exact tests, and every tail
       ahead, j < ℓ_s, needs D_j ≤ D_0 ≤ A and counts all vehicles chosen so far.
       So area beyond D_0 is worth nothing and such a node ends the search.
@@ -105,10 +110,16 @@ def feasible_fleet(p: FleetProblem, time_limit_s: float, stats: SearchStats | No
     for s in range(len(keep)):
         kmax = np.floor((budget - mass) / m[s]).astype(np.int64)
         kmax = np.where(mass + kmax * m[s] > budget, kmax - 1, kmax)
-        kmax = np.maximum(kmax, 0)
-        k = np.arange(int(kmax.max()) + 1)
-        grid = k[None, :] <= kmax[:, None]
-        row, col = np.nonzero(grid)
+        # No more than reach D_0: further vehicles add mass and only clipped area.
+        # (+1 against rounding in the quotient.)
+        kmax = np.minimum(np.maximum(kmax, 0), np.ceil((total - area) / a[s]).astype(np.int64) + 1)
+        reps = kmax + 1
+        n_new = int(reps.sum())
+        if n_new > _MAX_NODES:
+            raise AuvfleetError(f"fleet search too large: more than {_MAX_NODES} nodes in one step "
+                                "(very light candidates against a large budget?)")
+        row = np.repeat(np.arange(len(reps)), reps)
+        col = np.arange(n_new) - np.repeat(np.cumsum(reps) - reps, reps)
         new_a = area[row] + col * a[s]
         new_m = mass[row] + col * m[s]
         stats.nodes_expanded += len(new_a)

@@ -134,3 +134,19 @@ def test_homogeneous_table_rows_explain_infeasible_designs():
     assert rows[3].reason == "no design for this mass"
     with pytest.raises(InputError, match="keys must be vehicle counts"):
         homogeneous_table({0: deep}, BINS, 1000, DAY)
+
+
+def test_mappings_are_accepted_like_records():
+    """The service passes candidate records from design JSON (dicts with extra keys)."""
+    entries = [dict(cand("a"), v_survey=1.0), dict(cand("b", depth_m=400.0, mass_kg=150.0), battery_wh=1.0)]
+    bins = [{"lo_m": b.lo_m, "hi_m": b.hi_m, "area_m2": b.area_m2} for b in BINS]
+    from_dicts = solve_fleet(entries, bins, 1000, DAY)
+    from_records = solve_fleet([Candidate.from_mapping(e) for e in entries], BINS, 1000, DAY)
+    assert from_dicts.mission_time_s == from_records.mission_time_s
+    assert from_dicts.counts == from_records.counts
+
+
+def test_too_many_candidates_is_refused_not_hung():
+    lib = [Candidate(**cand(f"c{i}")) for i in range(5001)]
+    with pytest.raises(InputError, match="at most 5000 candidates"):
+        solve_fleet(lib, BINS, 1000, DAY)
