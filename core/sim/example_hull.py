@@ -134,3 +134,27 @@ def remus_like_body(curves: DragCurves = PAPER, rho: float = 1027.0, n_along: in
                      volume=hull.volume, vertices=hull.vertices, faces=hull.faces,
                      thruster_pos=np.array([[-hull.length, 0.0, 0.0]]),
                      thruster_dir=np.array([[1.0, 0.0, 0.0]]), rho=rho, curves=curves)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """`python -m core.sim.example_hull OUT.png`: 60 s at the thrust that balances drag at 1.5 m/s."""
+    import sys
+
+    from core.sim import _native
+    from core.sim.curves import CALIBRATED
+    from core.sim.simulate import plot_trajectory, simulate
+
+    out = (argv if argv is not None else sys.argv[1:] or ["docs/sim_rollout_remus_like.png"])[0]
+    body = remus_like_body(CALIBRATED, n_along=40, n_around=32)
+    nu = np.array([1.5, 0, 0, 0, 0, 0.0])
+    thrust = -_native.hydro_wrench_value(body.vertices, body.faces, nu, body.cg, body.rho, CALIBRATED.as_array())[0]
+    s0 = np.zeros(12)
+    s0[6] = 1.5
+    traj = simulate(body, s0, [thrust], duration=60.0, dt=0.02)
+    plot_trajectory(traj, out, title=f"REMUS-like Myring hull, calibrated drag, constant thrust {thrust:.2f} N "
+                                     "(no fins: yaw-unstable)")
+    print(out)
+
+
+if __name__ == "__main__":
+    main()

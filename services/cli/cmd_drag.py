@@ -1,0 +1,77 @@
+"""`auvfleet drag DESIGN.json --speeds 0.5,1,1.5,2`: hull wrench vs speed (straight along body x)."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+
+from core.errors import InputError
+from services.cli.cmd_render import add_depth_option, depth_of, load_design_file
+
+MAX_SPEED = 20.0
+
+
+def parse_speeds(text: str) -> list[float]:
+    try:
+        speeds = [float(s) for s in str(text).split(",") if s.strip()]
+    except ValueError:
+        raise InputError("speeds", f"must be a comma-separated list of numbers, got {text!r}") from None
+    if not speeds:
+        raise InputError("speeds", "needs at least one speed (m/s)")
+    for v in speeds:
+        if not (math.isfinite(v) and abs(v) <= MAX_SPEED):
+            raise InputError("speeds", f"each speed must be in [-{MAX_SPEED:g}, {MAX_SPEED:g}] m/s, got {v:g}")
+    return speeds
+
+
+def load_body(args):
+    """The design's RigidBody: the same assembled mesh as `auvfleet export`."""
+    from core.geometry.vehicle import assemble
+    from core.sim.body import RigidBody
+    from core.sim.curves import drag_model_curves
+
+    curves = drag_model_curves(args.drag_model)
+    if not (math.isfinite(args.rho) and 0 < args.rho <= 1e4):
+        raise InputError("rho", f"must be in (0, 10000] kg/m^3, got {args.rho:g}")
+    design, data = load_design_file(args.design)
+    depth = depth_of(data, args.depth_m)
+    vehicle = assemble(design, design.theta, depth_m=depth, catalog=design.catalog, rho=args.rho)
+    return RigidBody.from_vehicle(vehicle, rho=args.rho, curves=curves)
+
+
+def run(args) -> int:
+    from core.sim.hydro import hydro_wrench_jacobians
+
+    speeds = parse_speeds(args.speeds)
+    body = load_body(args)
+    points = []
+    for v in speeds:
+        w = hydro_wrench_jacobians(body.vertices, body.faces, np.array([v, 0, 0, 0, 0, 0.0]), body.cg,
+                                   body.rho, body.curves)[0]
+        points.append({"speed": v, "wrench": [float(x) for x in w]})
+    if args.json:
+        print(json.dumps({"rho": body.rho, "cg": [float(x) for x in body.cg], "points": points}))
+        return 0
+    print(f"hull wrench in body axes about the CG {np.round(body.cg, 4).tolist()} m, rho {body.rho:g} kg/m^3, "
+          f"drag model {body.curves.name}")
+    print(f"{'speed m/s':>9} {'Fx N':>10} {'Fy N':>9} {'Fz N':>9} {'Mx Nm':>9} {'My Nm':>9} {'Mz Nm':>9}")
+    for p in points:
+        print(f"{p['speed']:>9.3g} " + " ".join(f"{x:>9.3f}" for x in p["wrench"]))
+    return 0
+
+
+def add_body_options(p) -> None:
+    p.add_argument("design", help="design JSON file")
+    p.add_argument("--drag-model", choices=["paper", "calibrated"], default="paper",
+                   help="drag/lift coefficient curves (default: paper, eqs. 8-9)")
+    p.add_argument("--rho", type=float, default=1027.0, help="water density (kg/m^3, default 1027)")
+    add_depth_option(p)
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("drag", help="hydrodynamic wrench on the hull vs speed (body x, no rotation)")
+    add_body_options(p)
+    p.add_argument("--speeds", default="0.5,1,1.5,2", help="comma-separated speeds in m/s")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=run)

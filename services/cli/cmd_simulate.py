@@ -1,0 +1,63 @@
+"""`auvfleet simulate DESIGN.json --speed 1.5 --seconds 60 -o traj.png`: an open-loop RK4 rollout."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from core.errors import InputError
+from services.cli.cmd_drag import MAX_SPEED, add_body_options, load_body
+
+
+def axial_thrusts(body, speed: float, thrust: float | None) -> np.ndarray:
+    """Thrust per thruster: `thrust` (or the drag at `speed`) shared by the axial thrusters."""
+    from core.sim.hydro import hydro_wrench_jacobians
+
+    axial = np.abs(body.thruster_dir[:, 0]) > 0.9 if body.n_thrusters else np.zeros(0, dtype=bool)
+    if not axial.any():
+        raise InputError("design", "has no thruster along the body x axis to drive it")
+    if thrust is None:
+        drag = -hydro_wrench_jacobians(body.vertices, body.faces, np.array([speed, 0, 0, 0, 0, 0.0]), body.cg,
+                                       body.rho, body.curves)[0][0]
+        thrust = drag
+    a = np.zeros(body.n_thrusters)
+    a[axial] = thrust / axial.sum() / body.thruster_dir[axial, 0]
+    return a
+
+
+def run(args) -> int:
+    from core.sim.simulate import SimulationDiverged, plot_trajectory, simulate
+
+    for name, val, lo, hi in (("speed", args.speed, -MAX_SPEED, MAX_SPEED), ("seconds", args.seconds, 0, 3600),
+                              ("dt", args.dt, 0, 1.0)):
+        if not (math.isfinite(val) and lo <= val <= hi) or (name != "speed" and val <= 0):
+            raise InputError(name, f"must be in {'[' if name == 'speed' else '('}{lo:g}, {hi:g}], got {val:g}")
+    if args.thrust is not None and not (math.isfinite(args.thrust) and abs(args.thrust) <= 1e5):
+        raise InputError("thrust", f"must be in [-1e5, 1e5] N, got {args.thrust:g}")
+    body = load_body(args)
+    thrusts = axial_thrusts(body, args.speed, args.thrust)
+    s0 = np.zeros(12)
+    s0[6] = args.speed
+    try:
+        traj = simulate(body, s0, thrusts, duration=args.seconds, dt=args.dt)
+    except SimulationDiverged as exc:
+        raise SimulationDiverged(f"{exc}; try a shorter --seconds") from None
+    title = (f"{args.design}: start {args.speed:g} m/s, thrust {thrusts.sum():.1f} N, "
+             f"drag model {body.curves.name}")
+    plot_trajectory(traj, args.output, title=title)
+    end = traj.states[-1]
+    print(f"{args.output}: {len(traj.times) - 1} RK4 steps of {traj.times[1]:.4g} s; at t = {traj.times[-1]:g} s "
+          f"position {np.round(end[:3], 2).tolist()} m, attitude {np.round(np.degrees(end[3:6]), 1).tolist()} deg, "
+          f"body velocity {np.round(end[6:9], 3).tolist()} m/s")
+    return 0
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("simulate", help="open-loop rollout at constant thrust; plots the trajectory")
+    add_body_options(p)
+    p.add_argument("--speed", type=float, default=1.5, help="initial surge speed (m/s); thrust defaults to its drag")
+    p.add_argument("--thrust", type=float, default=None, help="total axial thrust (N), instead of the drag at --speed")
+    p.add_argument("--seconds", type=float, default=60.0, help="duration (s)")
+    p.add_argument("--dt", type=float, default=0.02, help="RK4 step (s)")
+    p.add_argument("-o", "--output", required=True, help="output figure (.png, .svg or .pdf)")
+    p.set_defaults(func=run)
