@@ -4,6 +4,16 @@ search over candidate types, and the search for the least feasible T.
 Feasibility at T (the "modified knapsack"): is there a count vector k with
 Σ k_i m_i ≤ m_max and, for every j, D_j ≤ Σ_{ℓ_i > j} k_i a_i(T) (eq. 20)?
 Eq. (20) is also sufficient: see schedule.py, which fills the bins deepest first.
+
+Where this differs from Alg. 1 as printed, and why:
+* the area test at a depth cutoff compares the area of the vehicles rated for it
+  with that cutoff's *tail* demand D_j (eq. 20), not with one bin's demand;
+* area beyond D_0 is clipped (it cannot help), which is what makes the Pareto
+  dominance on (A, M) exact; a node reaching D_0 ends the search at once;
+* the printed loop returns T_l, a time at which the search *failed*; here the
+  answer is the exact finish time of the fleet found, with T_l kept as the
+  certified lower bound;
+* a fixed ε is replaced by the exact breakpoints of the a_i(T) and a relative gap.
 """
 from __future__ import annotations
 
