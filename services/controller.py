@@ -562,29 +562,21 @@ def solve_mission_fleet(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]
 
 
 def homogeneous_rows(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]]) -> list[dict[str, Any]]:
-    """Table II: for each N, N identical vehicles of the design made for fleet_mass/N at full depth.
+    """Table II: for each N, N identical vehicles of the design made for fleet_mass/N at full depth."""
+    from core.fleet import homogeneous_table
 
-    With one design type and a budget of N × its mass, the exact solver uses all N
-    vehicles (one more vehicle never lengthens the mission), so its T* is that fleet's time.
-    """
-    from core.fleet import solve_fleet
-
+    by_n = {t.vehicle_count: d for t, d in pairs}
+    designs = {n: (candidate_of(d) if d.status == "succeeded" and d.candidate else None)
+               for n, d in by_n.items()}
     rows = []
-    for t, d in sorted(pairs, key=lambda p: p[0].vehicle_count or 0):
-        row: dict[str, Any] = {"vehicle_count": t.vehicle_count, "mass_per_vehicle_kg": t.mass_limit_kg,
-                               "design_id": str(d.id), "mission_time_s": None, "mission_time_days": None,
-                               "sorties_per_vehicle": None, "reason": None}
-        if d.status != "succeeded" or not d.candidate:
-            row["reason"] = f"design {d.status}" + (f": {d.error}" if d.error else "")
-        else:
-            candidate = candidate_of(d)
-            try:
-                sol = solve_fleet([candidate], spec.depth_bins(), t.vehicle_count * candidate.mass_kg * (1 + 1e-9),
-                                  spec.charge_time_s)
-                row["mission_time_s"] = float(sol.mission_time_s)
-                row["mission_time_days"] = float(sol.mission_time_s) / DAY_S
-                row["sorties_per_vehicle"] = int(sol.fleet[0].sorties_per_vehicle) if sol.fleet else None
-            except (InfeasibleError, InputError) as exc:
-                row["reason"] = str(exc)
-        rows.append(row)
+    for r in homogeneous_table(designs, spec.depth_bins(), spec.fleet_mass_kg, spec.charge_time_s):
+        d = by_n[r.n]
+        reason = r.reason
+        if designs[r.n] is None:
+            reason = f"design {d.status}" + (f": {d.error}" if d.error else "")
+        rows.append({
+            "vehicle_count": r.n, "mass_per_vehicle_kg": r.mass_per_vehicle_kg, "design_id": str(d.id),
+            "mission_time_s": r.mission_time_s, "mission_time_days": r.mission_time_days,
+            "sorties_per_vehicle": r.sorties_per_vehicle, "reason": reason,
+        })
     return rows
