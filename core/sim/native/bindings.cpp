@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -101,19 +100,24 @@ I64 face_array(const py::object& obj, int64_t V) {
   return f;
 }
 
+[[noreturn]] void bad_face(int64_t k) {
+  bad("faces", "triangle " + std::to_string(k) + " has zero area (or overflows)");
+}
+
 struct Mesh {
   F64 verts;
   I64 faces;
   int64_t V, F;
 };
 
-Mesh mesh_arrays(const py::object& vertices, const py::object& faces) {
+Mesh mesh_arrays(const py::object& vertices, const py::object& faces, bool check_area = true) {
   Mesh m;
   m.verts = float_array(vertices, "vertices", {-1, 3}, "(V, 3)");
   m.V = m.verts.shape(0);
   if (m.V == 0) bad("vertices", "the mesh is empty (need V >= 3 vertices)");
   m.faces = face_array(faces, m.V);
   m.F = m.faces.shape(0);
+  if (!check_area) return m;  // the hydro kernel reports zero-area faces itself
   const double* X = m.verts.data();
   const int64_t* f = m.faces.data();
   for (int64_t k = 0; k < m.F; ++k) {
@@ -122,7 +126,7 @@ Mesh mesh_arrays(const py::object& vertices, const py::object& faces) {
     const auv::V3 cr = auv::cross(b - a, c - a);
     const double L2 = auv::dot(cr, cr);
     if (!(L2 > 0.0) || !std::isfinite(L2))
-      bad("faces", "triangle " + std::to_string(k) + " has zero area (or overflows)");
+      bad_face(k);
   }
   return m;
 }
@@ -135,6 +139,10 @@ auv::Curves curve_array(const py::object& obj) {
   return cv;
 }
 
+void check_area(int64_t bad) {
+  if (bad >= 0) bad_face(bad);
+}
+
 void check_finite_out(const double* p, py::ssize_t n, const char* what) {
   for (py::ssize_t i = 0; i < n; ++i)
     if (!std::isfinite(p[i]))
@@ -143,7 +151,7 @@ void check_finite_out(const double* p, py::ssize_t n, const char* what) {
 
 py::tuple hydro_wrench(const py::object& vertices, const py::object& faces, const py::object& nu,
                        const py::object& cg, const py::object& rho, const py::object& curves) {
-  Mesh m = mesh_arrays(vertices, faces);
+  Mesh m = mesh_arrays(vertices, faces, false);
   F64 nu_a = float_array(nu, "nu", {6}, "(6,)");
   F64 cg_a = float_array(cg, "cg", {3}, "(3,)");
   const double rho_v = scalar(rho, "rho", 0.0, true, 1e6, "(0, 1e6] kg/m^3");
@@ -154,12 +162,13 @@ py::tuple hydro_wrench(const py::object& vertices, const py::object& faces, cons
   F64 Jcg({py::ssize_t(6), py::ssize_t(3)});
   double *pw = w.mutable_data(), *pnu = Jnu.mutable_data(), *pv = Jv.mutable_data(),
          *pcg = Jcg.mutable_data();
-  std::unique_ptr<double[]> scratch(new double[18 * static_cast<size_t>(m.V)]);  // zeroed inside
+  int64_t zero_area;
   {
     py::gil_scoped_release nogil;
-    auv::hull_wrench<true>(m.verts.data(), m.V, m.faces.data(), m.F, nu_a.data(), cg_a.data(),
-                           rho_v, cv, pw, pnu, pv, pcg, scratch.get());
+    zero_area = auv::hull_wrench<true>(m.verts.data(), m.V, m.faces.data(), m.F, nu_a.data(),
+                                       cg_a.data(), rho_v, cv, pw, pnu, pv, pcg);
   }
+  check_area(zero_area);
   check_finite_out(pw, 6, "vertices");
   check_finite_out(pnu, 36, "vertices");
   check_finite_out(pv, Jv.size(), "vertices");
@@ -168,18 +177,20 @@ py::tuple hydro_wrench(const py::object& vertices, const py::object& faces, cons
 
 F64 hydro_wrench_value(const py::object& vertices, const py::object& faces, const py::object& nu,
                        const py::object& cg, const py::object& rho, const py::object& curves) {
-  Mesh m = mesh_arrays(vertices, faces);
+  Mesh m = mesh_arrays(vertices, faces, false);
   F64 nu_a = float_array(nu, "nu", {6}, "(6,)");
   F64 cg_a = float_array(cg, "cg", {3}, "(3,)");
   const double rho_v = scalar(rho, "rho", 0.0, true, 1e6, "(0, 1e6] kg/m^3");
   const auv::Curves cv = curve_array(curves);
   F64 w({py::ssize_t(6)});
   double* pw = w.mutable_data();
+  int64_t zero_area;
   {
     py::gil_scoped_release nogil;
-    auv::hull_wrench<false>(m.verts.data(), m.V, m.faces.data(), m.F, nu_a.data(), cg_a.data(),
-                            rho_v, cv, pw, nullptr, nullptr, nullptr);
+    zero_area = auv::hull_wrench<false>(m.verts.data(), m.V, m.faces.data(), m.F, nu_a.data(),
+                                        cg_a.data(), rho_v, cv, pw, nullptr, nullptr, nullptr);
   }
+  check_area(zero_area);
   check_finite_out(pw, 6, "vertices");
   return w;
 }

@@ -17,6 +17,12 @@
 
 #include "vec3.hpp"
 
+#if defined(__GNUC__)
+#define AUV_INLINE __attribute__((always_inline)) inline
+#else
+#define AUV_INLINE inline
+#endif
+
 namespace auv {
 
 // Layout of the `curves` array: cd[4], cl[4], v_eps, clamp.
@@ -52,19 +58,21 @@ struct FaceJac {
 };
 
 template <bool JAC>
-inline void face_wrench(V3 a, V3 b, V3 c, V3 v, V3 w, V3 cg, double rho, const Curves& cv,
+AUV_INLINE void face_wrench(V3 a, V3 b, V3 c, V3 v, V3 w, V3 cg, double rho, const Curves& cv,
                         V3& F, V3& M, FaceJac* J) {
   constexpr double kPi = 3.14159265358979323846;
   const V3 e1 = b - a, e2 = c - a;
   const V3 cr = cross(e1, e2);
   const double L = std::sqrt(dot(cr, cr));
+  const double inv_L = 1.0 / L;
   const double A = 0.5 * L;
-  const V3 n = (1.0 / L) * cr;
+  const V3 n = inv_L * cr;
   const V3 r = (1.0 / 3.0) * (a + b + c) - cg;
   const V3 u = -(v + cross(w, r));
   const double s2 = dot(u, u);
   const double se = std::sqrt(s2 + cv.v_eps * cv.v_eps);
-  const V3 d = (1.0 / se) * u;
+  const double inv_se = 1.0 / se;
+  const V3 d = inv_se * u;
   const double cn = dot(n, d);
   const double ct = (1.0 - cv.clamp) * cn;
   const double ph = -(2.0 / kPi) * std::asin(ct);
@@ -87,8 +95,9 @@ inline void face_wrench(V3 a, V3 b, V3 c, V3 v, V3 w, V3 cg, double rho, const C
 
   // w.r.t. u (n fixed): dd/du = (I - d d^T)/se, dc/du = (n - c d)^T/se, dk/du = rho A u^T,
   // dF/du = G (dk/du) + k (Cd dd/du + h dc/du)
-  const V3 dc_du = (1.0 / se) * (n - cn * d);
-  const V3 kCd_d = (k * Cd / se) * d;
+  const V3 dc_du = inv_se * (n - cn * d);
+  const double kCd_se = k * Cd * inv_se;
+  const V3 kCd_d = kCd_se * d;
   const V3 rAu = (rho * A) * u;
   M3 Fu;
   for (int i = 0; i < 3; ++i) {
@@ -96,7 +105,7 @@ inline void face_wrench(V3 a, V3 b, V3 c, V3 v, V3 w, V3 cg, double rho, const C
     Fu.m[i][0] = Gi * rAu.x + hi * dc_du.x - di * d.x;
     Fu.m[i][1] = Gi * rAu.y + hi * dc_du.y - di * d.y;
     Fu.m[i][2] = Gi * rAu.z + hi * dc_du.z - di * d.z;
-    Fu.m[i][i] += k * Cd / se;
+    Fu.m[i][i] += kCd_se;
   }
   // w.r.t. cr: dk/dcr = q n^T and dn/dcr = (I - n n^T)/L with q = k/L = rho |u|^2/4, and
   // dG/dn = h d^T - Cl I; together dF/dcr = q [Cd d n^T + h (d - c n)^T - Cl I]
@@ -115,26 +124,32 @@ inline void face_wrench(V3 a, V3 b, V3 c, V3 v, V3 w, V3 cg, double rho, const C
 }
 
 // Sum over faces, eqs. (10)-(11). When JAC the outputs are filled (no need to zero them):
-// Jnu[6*6], Jv[6*V*3] (index (i*V + vertex)*3 + k), Jcg[6*3]; scratch[18*V] is workspace.
+// Jnu[6*6], Jv[6*V*3] (index (i*V + vertex)*3 + k), Jcg[6*3].
 // Chain rule per face, from dF/du and dF/dcr:
 //   u = -v - w x r:      dF/dv = -dF/du,  dF/dw = dF/du S(r),  dF/dr = -dF/du S(w)
 //   cr = (b-a)x(c-a):    dcr/da = S(c-b), dcr/db = S(a-c), dcr/dc = S(b-a);  dr/d(a,b,c) = I/3
 //   so dF/da + dF/db + dF/dc = dF/dr (moving the face moves only r)
 //   M = r x F:           dM/dX = S(r) dF/dX - S(F) dr/dX
+// Returns -1, or the index of the first face of zero area (such faces are skipped).
 template <bool JAC>
-inline void hull_wrench(const double* verts, int64_t V, const int64_t* faces, int64_t Fn,
+inline int64_t hull_wrench(const double* verts, int64_t V, const int64_t* faces, int64_t Fn,
                         const double* nu, const double* cg_p, double rho, const Curves& cv,
-                        double* wrench, double* Jnu, double* Jv, double* Jcg,
-                        double* scratch = nullptr) {
+                        double* wrench, double* Jnu, double* Jv, double* Jcg) {
   const V3 v = v3(nu), w = v3(nu + 3), cg = v3(cg_p);
   V3 Fs{0, 0, 0}, Ms{0, 0, 0};
   FaceJac J;
+  int64_t bad = -1;
   M3 SFu = zeros3(), SrFu = zeros3(), SFuSr = zeros3(), SrFuSr = zeros3();  // sums for J_nu
   if (JAC)
-    for (int64_t i = 0; i < 18 * V; ++i) scratch[i] = 0.0;  // [V][6][3]
+    for (int64_t i = 0; i < 18 * V; ++i) Jv[i] = 0.0;
   for (int64_t f = 0; f < Fn; ++f) {
     const int64_t ia = faces[3 * f], ib = faces[3 * f + 1], ic = faces[3 * f + 2];
     const V3 a = v3(verts + 3 * ia), b = v3(verts + 3 * ib), c = v3(verts + 3 * ic);
+    const V3 cr0 = cross(b - a, c - a);
+    if (!(dot(cr0, cr0) > 0.0)) {
+      if (bad < 0) bad = f;
+      continue;
+    }
     V3 F, M;
     face_wrench<JAC>(a, b, c, v, w, cg, rho, cv, F, M, &J);
     Fs = Fs + F;
@@ -163,17 +178,19 @@ inline void hull_wrench(const double* verts, int64_t V, const int64_t* faces, in
     // vertex blocks of M: S(r) D - S(F)/3
     const M3 SF3 = (1.0 / 3.0) * skew(F);
     const M3 MA = mul_skew_left(r, Da), MB = mul_skew_left(r, Db), MC = mul_skew_left(r, Dc);
-    double* pa = scratch + 18 * ia;
-    double* pb = scratch + 18 * ib;
-    double* pc = scratch + 18 * ic;
+    // accumulate into J_v[i][vertex][k]
+    double* pa = Jv + 3 * ia;
+    double* pb = Jv + 3 * ib;
+    double* pc = Jv + 3 * ic;
+    const int64_t rs = 3 * V;  // stride between output rows i
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
-        pa[3 * i + j] += Da.m[i][j];
-        pb[3 * i + j] += Db.m[i][j];
-        pc[3 * i + j] += Dc.m[i][j];
-        pa[9 + 3 * i + j] += MA.m[i][j] - SF3.m[i][j];
-        pb[9 + 3 * i + j] += MB.m[i][j] - SF3.m[i][j];
-        pc[9 + 3 * i + j] += MC.m[i][j] - SF3.m[i][j];
+        pa[i * rs + j] += Da.m[i][j];
+        pb[i * rs + j] += Db.m[i][j];
+        pc[i * rs + j] += Dc.m[i][j];
+        pa[(3 + i) * rs + j] += MA.m[i][j] - SF3.m[i][j];
+        pb[(3 + i) * rs + j] += MB.m[i][j] - SF3.m[i][j];
+        pc[(3 + i) * rs + j] += MC.m[i][j] - SF3.m[i][j];
       }
   }
   wrench[0] = Fs.x;
@@ -182,7 +199,7 @@ inline void hull_wrench(const double* verts, int64_t V, const int64_t* faces, in
   wrench[3] = Ms.x;
   wrench[4] = Ms.y;
   wrench[5] = Ms.z;
-  if (!JAC) return;
+  if (!JAC) return bad;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       Jnu[i * 6 + j] = -SFu.m[i][j];         // dF/dv
@@ -190,15 +207,14 @@ inline void hull_wrench(const double* verts, int64_t V, const int64_t* faces, in
       Jnu[(i + 3) * 6 + j] = -SrFu.m[i][j];  // dM/dv
       Jnu[(i + 3) * 6 + 3 + j] = SrFuSr.m[i][j];  // dM/dw
     }
-  for (int i = 0; i < 18; ++i) Jcg[i] = 0.0;
-  // [V][6][3] -> [6][V][3]; dr/dcg = -I and translation invariance give J_cg = -sum_vertices J_v
-  for (int64_t p = 0; p < V; ++p)
-    for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 3; ++j) {
-        const double x = scratch[18 * p + 3 * i + j];
-        Jv[(i * V + p) * 3 + j] = x;
-        Jcg[i * 3 + j] -= x;
-      }
+  // dr/dcg = -I and translation invariance give J_cg = -sum over vertices of J_v
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double t = 0.0;
+      for (int64_t p = 0; p < V; ++p) t += Jv[(i * V + p) * 3 + j];
+      Jcg[i * 3 + j] = -t;
+    }
+  return bad;
 }
 
 }  // namespace auv
