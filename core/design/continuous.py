@@ -1,0 +1,96 @@
+"""Continuous optimisation of one topology: NLopt LD_SLSQP on scaled θ (DESIGN.md §7).
+
+The problem (eq. 14 with trims, t_survey ≥ 0, m ≤ m_max and fit) is
+`core.design.problem.TopologyProblem`; the guarded driver is
+`core.design.slsqp.minimize`. After NLopt returns, feasibility is re-checked
+from scratch at the returned θ (a positive NLopt code is not proof).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from core.design.initial import initial_theta
+from core.design.problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
+from core.design.slsqp import minimize, violation
+from core.grammar import Design
+
+XTOL_REL = 1e-6
+FTOL_REL = 1e-8
+
+
+@dataclass(frozen=True)
+class ContinuousResult:
+    """The outcome of SLSQP on one topology."""
+
+    objective: float | None  # eq. (14) in m²/s at θ (None if never evaluated)
+    feasible: bool
+    max_violation: float  # scaled units (see core.design.problem)
+    iterations: int  # evaluations with gradient (≈ SLSQP iterations)
+    evaluations: int
+    nlopt_code: int
+    nlopt_message: str
+    wall_s: float
+    theta: dict[str, float]
+    metrics: dict[str, Any] = field(default_factory=dict)
+    reason: str | None = None
+    eval_s: float = 0.0  # time inside the model (forward + backward)
+
+
+def optimize_topology(
+    design: Design,
+    task: DesignTask,
+    *,
+    max_iter: int = 1000,
+    should_stop: Callable[[], bool] | None = None,
+    theta0: dict[str, float] | None = None,
+    problem: TopologyProblem | None = None,
+    max_time_s: float | None = None,
+) -> ContinuousResult:
+    t0 = time.perf_counter()
+    prob = problem if problem is not None else TopologyProblem(design, task)
+    th0 = theta0 if theta0 is not None else initial_theta(prob)
+    eval_time = [0.0]
+
+    def evaluate(x: np.ndarray, need_grad: bool):
+        t = time.perf_counter()
+        try:
+            return prob.evaluate(x, need_grad)
+        finally:
+            eval_time[0] += time.perf_counter() - t
+
+    res = minimize(evaluate, prob.to_x(th0), np.zeros(len(prob.names)), np.ones(len(prob.names)),
+                   prob.eq_tol, prob.ineq_tol, max_iter=max_iter, xtol_rel=XTOL_REL, ftol_rel=FTOL_REL,
+                   max_time_s=max_time_s, should_stop=should_stop)
+    theta = prob.to_theta(res.x)
+    # Independent re-check at the returned θ (fresh forward, no cache).
+    ev = prob.evaluate(prob.to_x(theta), False)
+    viol = violation(ev, prob.eq_tol, prob.ineq_tol)
+    finite = bool(np.all(np.isfinite(np.r_[ev.f, ev.eq, ev.ineq])))
+    metrics = prob.metrics(theta) if finite else {}
+    feasible = finite and viol <= 0.0
+    reason = res.reason
+    if not feasible and reason is None:
+        eq_names, in_names = prob.constraint_names()
+        vals = np.r_[np.abs(ev.eq) - prob.eq_tol, ev.ineq - prob.ineq_tol]
+        names = eq_names + in_names
+        worst = int(np.argmax(vals))
+        reason = f"infeasible after SLSQP ({res.nlopt_message}): worst constraint {names[worst]} misses by {vals[worst]:.3g}"
+    return ContinuousResult(
+        objective=float(ev.f * OBJECTIVE_SCALE) if finite else None,
+        feasible=feasible,
+        max_violation=float(max(viol, 0.0)) if finite else float("inf"),
+        iterations=res.gradient_evaluations,
+        evaluations=res.evaluations,
+        nlopt_code=res.nlopt_code,
+        nlopt_message=res.nlopt_message,
+        wall_s=time.perf_counter() - t0,
+        theta=theta,
+        metrics=metrics,
+        reason=reason,
+        eval_s=eval_time[0],
+    )
+

@@ -1,0 +1,258 @@
+"""One topology's continuous design problem (paper eq. 14, DESIGN.md §6–7).
+
+Variables: θ of the topology (core.grammar.params layout), optimised as
+x = (θ − lower) / (upper − lower) ∈ [0, 1].
+
+    minimise   −a_sortie / t_sortie + λ exp(−t_survey / τ)          eq. (14)
+    subject to trim in transit and in survey (equalities, dimensionless)
+               t_survey ≥ 0,  m ≤ m_max,  components fit (inequalities)
+
+Units: the objective is in m²/s; λ = 1e3 m²/s and τ = 1 h, so the penalty is
+1000 m²/s at t_survey = 0 and below 0.05 m²/s once t_survey > 10 h.
+NLopt sees the objective divided by OBJECTIVE_SCALE and constraints scaled to O(1):
+trims as forces / W and moments / (W L); t_survey in hours; mass as (m − m_max)/m_max;
+fit in metres.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+
+from core.catalog import Catalog, load_catalog
+from core.design.slsqp import Evaluation
+from core.errors import InputError
+from core.geometry.cage import build_template
+from core.geometry.segments import Resolution
+from core.geometry.vehicle import Vehicle, assemble
+from core.grammar import Design, parameter_layout
+from core.mission.energy import MissionConstants, Sortie, sortie
+from core.sim.body import G_STANDARD, RigidBody
+from core.sim.curves import PAPER, DragCurves, drag_model_curves
+from core.sim.thruster import disk_area
+from core.sim.trim import EQUATION_NAMES, trim_equations, trim_residual, unit_surge_wrench
+
+Tensor = torch.Tensor
+DTYPE = torch.float64
+
+LAMBDA = 1e3  # m²/s, eq. (14)
+TAU_S = 3600.0  # s, the penalty's time scale
+OBJECTIVE_SCALE = 100.0  # m²/s seen by NLopt as 1
+TRIM_TOL = 1e-6  # dimensionless trim residual
+MASS_TOL = 1e-6  # relative
+FIT_TOL = 1e-6  # m
+SURVEY_TOL = 0.0  # h
+
+# ~500 triangles for a one-hull design; the topology's template is built once.
+OPTIMISATION_MESH = Resolution(points_per_ring=12, nose_rings=6, hull_rings=2, tail_rings=6)
+
+
+def objective(s: Sortie) -> Tensor:
+    """eq. (14): −a_sortie/t_sortie + λ exp(−t_survey/τ), in m²/s, for t_survey ≥ 0.
+
+    Where t_survey < 0 (infeasible anyway) both terms continue as their tangent
+    lines at t_survey = 0 (C¹), so the penalty cannot overflow and t_sortie
+    cannot reach 0 while SLSQP passes through that region."""
+    pos = torch.clamp(s.t_survey, min=0.0)
+    neg = torch.clamp(s.t_survey, max=0.0)
+    base = s.t_sortie - s.t_survey  # t_transit + t_charge
+    rate = s.r_survey * (pos / (base + pos) + neg / base)
+    penalty = LAMBDA * (torch.exp(-pos / TAU_S) - neg / TAU_S)
+    return -rate + penalty
+
+
+@dataclass(frozen=True)
+class DesignTask:
+    """What is fixed for one library design: the mission, the mass limit, the depth rating."""
+
+    mass_limit_kg: float
+    depth_m: float
+    constants: MissionConstants = field(default_factory=MissionConstants)
+    curves: DragCurves = PAPER
+    catalog: Catalog | None = None
+    g: float = G_STANDARD
+    resolution: Resolution = OPTIMISATION_MESH
+
+    def __post_init__(self) -> None:
+        for name in ("mass_limit_kg", "depth_m"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+                raise InputError(name, f"must be a finite number > 0, got {v!r}")
+        if self.depth_m > 11000:
+            raise InputError("depth_m", f"must be in (0, 11000] m, got {self.depth_m!r}")
+        if self.catalog is None:
+            object.__setattr__(self, "catalog", load_catalog())
+
+    @classmethod
+    def from_mission(cls, mission: Any, mass_limit_kg: float, depth_m: float, *,
+                     catalog: Catalog | None = None, resolution: Resolution = OPTIMISATION_MESH) -> DesignTask:
+        return cls(mass_limit_kg, depth_m, MissionConstants.from_mission(mission),
+                   drag_model_curves(getattr(mission, "drag_model", "paper")), catalog, resolution=resolution)
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """Everything computed at one θ (torch, attached to the graph when differentiating)."""
+
+    vehicle: Vehicle
+    sortie: Sortie
+    objective: Tensor  # m²/s
+    trim_transit: Tensor  # [6]
+    trim_survey: Tensor  # [6]
+    unit_wrench: Tensor  # [6] hull wrench at 1 m/s
+    thrust_transit: Tensor  # [T] per thruster row
+    thrust_survey: Tensor
+
+
+class TopologyProblem:
+    """θ ↔ x, the forward model and the NLopt-ready evaluation for one topology."""
+
+    def __init__(self, design: Design, task: DesignTask):
+        self.design = design
+        self.task = task
+        self.catalog = task.catalog
+        self.topology = design.topology()
+        self.layout = parameter_layout(design, self.catalog)
+        self.names = [p.name for p in self.layout]
+        self.index = {n: i for i, n in enumerate(self.names)}
+        self.lower = np.array([p.lower for p in self.layout])
+        self.upper = np.array([p.upper for p in self.layout])
+        self.span = self.upper - self.lower
+        self.template = build_template(self.topology, task.resolution)
+        probe = self.vehicle(self.default_theta())
+        self.rows = probe.thruster_param
+        self.rows_transit = torch.tensor([self.index[f"{p}.thrust_transit"] for p in self.rows], dtype=torch.long)
+        self.rows_survey = torch.tensor([self.index[f"{p}.thrust_survey"] for p in self.rows], dtype=torch.long)
+        self.disk_areas = torch.tensor(
+            [disk_area(self.catalog.thruster(m).prop_diameter_m) for m in probe.thruster_model], dtype=DTYPE)
+        self.equations = trim_equations(probe.thruster_pos.detach().numpy(), probe.thruster_dir.detach().numpy())
+        # With only the main thruster (on the axis, along x) nothing but Fx depends on the
+        # phase: the hull is axisymmetric, so F_hydro(v) has no Fz or My, and the survey
+        # copies of the other equations would repeat the transit ones (rank-deficient).
+        extras = any(not t.main for t in self.topology.thrusters)
+        self.survey_equations = self.equations if extras else (0,)
+        self.fit_names = probe.fit_names
+        self.n_eq = len(self.equations) + len(self.survey_equations)
+        self.n_ineq = 2 + len(self.fit_names)
+        self.eq_tol = np.full(self.n_eq, TRIM_TOL)
+        self.ineq_tol = np.array([SURVEY_TOL, MASS_TOL] + [FIT_TOL] * len(self.fit_names))
+
+    # ---- parameters ----------------------------------------------------------
+    def default_theta(self) -> dict[str, float]:
+        return {p.name: p.default for p in self.layout}
+
+    def to_x(self, theta: dict[str, float]) -> np.ndarray:
+        return np.array([(theta[n] - lo) / s for n, lo, s in zip(self.names, self.lower, self.span)])
+
+    def to_theta(self, x: np.ndarray) -> dict[str, float]:
+        th = self.lower + np.asarray(x, dtype=float) * self.span
+        return {n: float(v) for n, v in zip(self.names, th)}
+
+    def constraint_names(self) -> tuple[list[str], list[str]]:
+        eq = ([f"trim_transit.{EQUATION_NAMES[k]}" for k in self.equations]
+              + [f"trim_survey.{EQUATION_NAMES[k]}" for k in self.survey_equations])
+        return eq, ["t_survey >= 0", "mass <= m_max", *self.fit_names]
+
+    # ---- forward model -------------------------------------------------------
+    def vehicle(self, theta: dict[str, Any]) -> Vehicle:
+        t = self.task
+        return assemble(self.topology, theta, depth_m=t.depth_m, catalog=self.catalog, rho=t.constants.rho,
+                        template=self.template)
+
+    def outputs(self, theta_vec: Tensor) -> Outputs:
+        """The model at θ given as one float64 vector in layout order."""
+        t, c = self.task, self.task.constants
+        theta = {n: theta_vec[i] for i, n in enumerate(self.names)}
+        v = self.vehicle(theta)
+        w1 = unit_surge_wrench(v.vertices, v.faces, v.cg, c.rho, t.curves)
+        vt, vs = theta["op.v_transit"], theta["op.v_survey"]
+        th_t, th_s = theta_vec[self.rows_transit], theta_vec[self.rows_survey]
+        common = (w1, v.mass, v.volume, v.cg, v.cb, v.thruster_pos, v.thruster_dir, v.length, c.rho, t.g)
+        res_t = trim_residual(vt, th_t, *common)
+        res_s = trim_residual(vs, th_s, *common)
+        s = sortie(v.battery_energy_wh, vt, vs, th_t, th_s, v.thruster_dir[:, 0], self.disk_areas, c)
+        return Outputs(v, s, objective(s), res_t, res_s, w1, th_t, th_s)
+
+    def scaled(self, o: Outputs) -> Tensor:
+        """[objective, equalities..., inequalities...] as NLopt sees them."""
+        t = self.task
+        ineq = torch.cat([
+            (-o.sortie.t_survey / 3600.0).reshape(1),
+            ((o.vehicle.mass - t.mass_limit_kg) / t.mass_limit_kg).reshape(1),
+            o.vehicle.fit.reshape(-1),
+        ])
+        return torch.cat([(o.objective / OBJECTIVE_SCALE).reshape(1), o.trim_transit[list(self.equations)],
+                          o.trim_survey[list(self.survey_equations)], ineq])
+
+    def evaluate(self, x: np.ndarray, need_grad: bool) -> Evaluation:
+        """One forward (and, if asked, one reverse pass per output row) at x."""
+        xt = torch.tensor(x, dtype=DTYPE, requires_grad=need_grad)
+        lower = torch.from_numpy(self.lower)
+        span = torch.from_numpy(self.span)
+        with torch.set_grad_enabled(need_grad):
+            y = self.scaled(self.outputs(lower + xt * span))
+        yv = y.detach().numpy()
+        f, eq, ineq = float(yv[0]), yv[1:1 + self.n_eq].copy(), yv[1 + self.n_eq:].copy()
+        if not need_grad:
+            return Evaluation(f, eq, ineq)
+        if not np.all(np.isfinite(yv)):
+            nan = np.full((y.numel(), x.size), np.nan)
+            return Evaluation(f, eq, ineq, nan[0], nan[1:1 + self.n_eq], nan[1 + self.n_eq:])
+        jac = np.empty((y.numel(), x.size))
+        for i in range(y.numel()):
+            (g,) = torch.autograd.grad(y[i], xt, retain_graph=i + 1 < y.numel(), allow_unused=True)
+            jac[i] = 0.0 if g is None else g.numpy()
+        return Evaluation(f, eq, ineq, jac[0], jac[1:1 + self.n_eq], jac[1 + self.n_eq:])
+
+    # ---- reports -------------------------------------------------------------
+    def evaluate_theta(self, theta: dict[str, float]) -> Outputs:
+        with torch.no_grad():
+            return self.outputs(torch.tensor([theta[n] for n in self.names], dtype=DTYPE))
+
+    def metrics(self, theta: dict[str, float]) -> dict[str, float]:
+        o = self.evaluate_theta(theta)
+        v, s = o.vehicle, o.sortie.as_floats()
+        rho = self.task.constants.rho
+        return {
+            "mass_kg": float(v.mass),
+            "displaced_mass_kg": float(v.volume) * rho,
+            "net_buoyancy_n": (float(v.volume) * rho - float(v.mass)) * self.task.g,
+            "battery_energy_wh": float(v.battery_energy_wh),
+            "battery_mass_kg": float(v.battery_mass),
+            "shell_mass_kg": float(v.shell_mass),
+            "length_m": float(v.length),
+            "max_diameter_m": float(v.max_diameter),
+            "wall_thickness_m": [float(t) for t in v.wall_thickness],
+            "cg": [float(a) for a in v.cg],
+            "cb": [float(a) for a in v.cb],
+            "v_transit": theta["op.v_transit"],
+            "v_survey": theta["op.v_survey"],
+            "drag_at_1ms_n": -float(o.unit_wrench[0]),
+            "p_transit_w": s["p_transit"],
+            "p_survey_w": s["p_survey"],
+            "e_usable_j": s["e_usable"],
+            "t_transit_s": s["t_transit"],
+            "t_survey_s": s["t_survey"],
+            "t_sortie_s": s["t_sortie"],
+            "r_survey_m2s": s["r_survey"],
+            "a_sortie_m2": s["a_sortie"],
+            "sortie_rate_m2s": s["a_sortie"] / s["t_sortie"],
+            "objective_m2s": float(o.objective),
+            "trim_residual_transit": [float(a) for a in o.trim_transit],
+            "trim_residual_survey": [float(a) for a in o.trim_survey],
+            "fit": dict(zip(v.fit_names, (float(a) for a in v.fit))),
+            "thrust_transit_n": [float(a) for a in o.thrust_transit],
+            "thrust_survey_n": [float(a) for a in o.thrust_survey],
+            "mesh_triangles": int(v.faces.shape[0]),
+        }
+
+    def rigid_body(self, theta: dict[str, float]) -> RigidBody:
+        with torch.no_grad():
+            v = self.vehicle(theta)
+        return RigidBody.from_vehicle(v, rho=self.task.constants.rho, curves=self.task.curves, g=self.task.g)
+
+    def thrust_rows(self, theta: dict[str, float], phase: str) -> np.ndarray:
+        return np.array([theta[f"{p}.thrust_{phase}"] for p in self.rows])

@@ -1,0 +1,130 @@
+"""The per-vehicle mission model of DESIGN.md §6 (paper §IV-A), in torch.
+
+    t_transit = 2 d_transit / v_transit                  (out and back, per sortie)
+    P_transit = Σ P_thruster(transit) + p_core
+    P_survey  = Σ P_thruster(survey)  + p_core + p_sonar
+    E_usable  = γ · E_battery
+    t_survey  = (E_usable − P_transit t_transit) / P_survey
+    r_survey  = v_survey · h_sonar · (1 − α)             (m²/s)
+    a_sortie  = r_survey · t_survey,   t_sortie = t_transit + t_survey + t_charge
+
+Thruster power is actuator-disk theory (core.sim.thruster) with the inflow taken
+as the vehicle's speed along the thruster axis. Everything is differentiable.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import torch
+
+from core.errors import InputError
+from core.sim.thruster import thruster_power
+
+Tensor = torch.Tensor
+WH_TO_J = 3600.0
+
+
+@dataclass(frozen=True)
+class MissionConstants:
+    """The Table I constants the mission model needs, in SI."""
+
+    rho: float = 1027.0  # kg/m³
+    transit_distance_m: float = 100e3
+    charge_time_s: float = 24 * 3600.0
+    eta: float = 0.5  # propulsion efficiency
+    core_power_w: float = 8.0
+    sonar_power_w: float = 70.0
+    swath_m: float = 400.0
+    overlap: float = 0.5
+    usable_fraction: float = 0.8
+
+    def __post_init__(self) -> None:
+        checks = {  # field: (ok, allowed range)
+            "rho": (self.rho > 0, "> 0 kg/m³"),
+            "transit_distance_m": (self.transit_distance_m >= 0, ">= 0 m"),
+            "charge_time_s": (self.charge_time_s >= 0, ">= 0 s"),
+            "eta": (0 < self.eta <= 1, "in (0, 1]"),
+            "core_power_w": (self.core_power_w >= 0, ">= 0 W"),
+            "sonar_power_w": (self.sonar_power_w >= 0, ">= 0 W"),
+            "swath_m": (self.swath_m > 0, "> 0 m"),
+            "overlap": (0 <= self.overlap < 1, "in [0, 1)"),
+            "usable_fraction": (0 < self.usable_fraction <= 1, "in (0, 1]"),
+        }
+        for name, (ok, allowed) in checks.items():
+            if not ok:  # NaN fails every comparison, so it lands here too
+                raise InputError(name, f"must be {allowed}, got {getattr(self, name)!r}")
+
+    @classmethod
+    def from_mission(cls, mission: Any) -> MissionConstants:
+        """From a `core.mission.spec.Mission`."""
+        return cls(
+            rho=mission.seawater_density_kg_m3,
+            transit_distance_m=mission.transit_distance_km * 1000.0,
+            charge_time_s=mission.charge_time_h * 3600.0,
+            eta=mission.propulsion_efficiency,
+            core_power_w=mission.core_power_w,
+            sonar_power_w=mission.sonar_power_w,
+            swath_m=mission.sonar_swath_m,
+            overlap=mission.swath_overlap,
+            usable_fraction=mission.usable_battery_fraction,
+        )
+
+
+@dataclass(frozen=True)
+class Sortie:
+    """One sortie of one vehicle (all torch scalars, SI)."""
+
+    t_transit: Tensor  # s
+    p_transit: Tensor  # W
+    p_survey: Tensor  # W
+    e_usable: Tensor  # J
+    t_survey: Tensor  # s
+    r_survey: Tensor  # m²/s
+    a_sortie: Tensor  # m²
+    t_sortie: Tensor  # s
+
+    def as_floats(self) -> dict[str, float]:
+        return {k: float(getattr(self, k).detach()) for k in self.__dataclass_fields__}
+
+
+def transit_time(v_transit: Tensor, c: MissionConstants) -> Tensor:
+    return 2.0 * c.transit_distance_m / v_transit
+
+
+def propulsion_power(thrusts: Tensor, inflows: Tensor, disk_areas: Tensor, c: MissionConstants) -> Tensor:
+    """Σ over thrusters of the actuator-disk power (W); one entry per thruster row."""
+    if thrusts.numel() == 0:
+        return torch.zeros((), dtype=torch.float64)
+    return thruster_power(thrusts, inflows, c.rho, disk_areas, c.eta).sum()
+
+
+def survey_rate(v_survey: Tensor, c: MissionConstants) -> Tensor:
+    return v_survey * c.swath_m * (1.0 - c.overlap)
+
+
+def sortie(
+    battery_energy_wh: Tensor,
+    v_transit: Tensor,
+    v_survey: Tensor,
+    thrust_transit: Tensor,
+    thrust_survey: Tensor,
+    axial_direction: Tensor,
+    disk_areas: Tensor,
+    c: MissionConstants,
+) -> Sortie:
+    """The mission model for a vehicle moving along body x in both phases.
+
+    thrust_* [T]: thrust per thruster row (N); axial_direction [T]: the x
+    component of each thruster's unit direction, so inflow = v · d_x.
+    """
+    t_transit = transit_time(v_transit, c)
+    p_transit = propulsion_power(thrust_transit, v_transit * axial_direction, disk_areas, c) + c.core_power_w
+    p_survey = (propulsion_power(thrust_survey, v_survey * axial_direction, disk_areas, c)
+                + c.core_power_w + c.sonar_power_w)
+    e_usable = c.usable_fraction * battery_energy_wh * WH_TO_J
+    t_survey = (e_usable - p_transit * t_transit) / p_survey
+    r_survey = survey_rate(v_survey, c)
+    a_sortie = r_survey * t_survey
+    t_sortie = t_transit + t_survey + c.charge_time_s
+    return Sortie(t_transit, p_transit, p_survey, e_usable, t_survey, r_survey, a_sortie, t_sortie)
