@@ -279,16 +279,9 @@ class Controller:
     def _plan(self, s: Session, m: Mission) -> None:
         """queued → running: one design task per library cell and homogeneous N."""
         mission = MissionSpec.model_validate(m.spec)
-        counts = (
-            self.settings.homogeneous_counts
-            if self.settings.homogeneous_counts is not None
-            else list(mission.homogeneous_counts)
-        )
-        planned: list[tuple[str, float, float, int | None]] = [
-            ("library", float(mass), float(depth), None) for mass, depth in mission.library_grid()
-        ]
-        planned += [("homogeneous", mission.fleet_mass_kg / n, mission.full_depth_m, n) for n in counts]
-        for kind, mass, depth, n in planned:
+        planned = plan_tasks(mission, self.settings.homogeneous_counts)
+        for p in planned:
+            kind, mass, depth, n = p.kind, p.mass_limit_kg, p.depth_m, p.vehicle_count
             inputs = design_inputs(m.spec, mass, depth)
             key = design_key(inputs)
             d = s.scalars(select(Design).where(Design.cache_key == key)).first()
@@ -503,6 +496,25 @@ class Controller:
                 m.state = "succeeded"
                 m.reason = f"succeeded without {len(failed)} design(s): {note}" if failed else None
             m.finished_at = utcnow()
+
+
+@dataclass(frozen=True)
+class PlannedTask:
+    kind: str  # library | homogeneous
+    mass_limit_kg: float
+    depth_m: float
+    vehicle_count: int | None  # N of the homogeneous baseline
+
+
+def plan_tasks(mission: MissionSpec, homogeneous_counts: list[int] | None = None) -> list[PlannedTask]:
+    """The designs a mission needs: its library grid, then fleet_mass/N at full depth per N.
+
+    `homogeneous_counts` (the service setting) replaces the mission's list when not None."""
+    counts = list(mission.homogeneous_counts) if homogeneous_counts is None else list(homogeneous_counts)
+    planned = [PlannedTask("library", float(mass), float(depth), None) for mass, depth in mission.library_grid()]
+    planned += [PlannedTask("homogeneous", mission.fleet_mass_kg / n, float(mission.full_depth_m), n)
+                for n in sorted(set(counts))]
+    return planned
 
 
 def _store_best(d: Design, rec: dict[str, Any]) -> None:

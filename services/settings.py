@@ -6,11 +6,13 @@ On a cluster, set `AUVFLEET_RAY_ADDRESS` (or the standard `RAY_ADDRESS`) and poi
 """
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
+from typing import Annotated
 
 from pydantic import Field, field_validator
-from pydantic_settings import BaseSettings, SettingsConfigDict
+from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
 ENV_PREFIX = "AUVFLEET_"
 
@@ -34,7 +36,7 @@ class Settings(BaseSettings):
 
     # None: use each mission's own `homogeneous_counts`; a list overrides missions
     # that do not set the field themselves ([] turns the baseline off).
-    homogeneous_counts: list[int] | None = None
+    homogeneous_counts: Annotated[list[int] | None, NoDecode] = None
 
     task_max_retries: int = Field(3, ge=0, le=20, description="Ray retries after worker death")
     cancel_grace_s: float = Field(10.0, ge=0.0, le=600.0, description="then force-kill the worker")
@@ -48,9 +50,12 @@ class Settings(BaseSettings):
     @field_validator("homogeneous_counts", mode="before")
     @classmethod
     def _parse_counts(cls, value: object) -> object:
-        # Accept "1,2,4" from the environment as well as JSON lists.
-        if isinstance(value, str) and not value.strip().startswith("["):
-            return [int(v) for v in value.split(",") if v.strip()]
+        # From the environment: "1,2,4" or a JSON list ("[]" turns the baseline off).
+        if isinstance(value, str):
+            text = value.strip()
+            if text.startswith("["):
+                return json.loads(text)
+            return [int(v) for v in text.split(",") if v.strip()]
         return value
 
     @field_validator("homogeneous_counts")
