@@ -18,8 +18,9 @@ from core.design.problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
 from core.design.slsqp import minimize, violation
 from core.grammar import Design
 
-XTOL_REL = 1e-6
-FTOL_REL = 1e-8
+XTOL_REL = 1e-4
+FTOL_REL = 1e-6
+STALL_ITERS = 20  # gradient evaluations without a 1e-6 relative gain on the best feasible point
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,7 @@ def optimize_topology(
 
     res = minimize(evaluate, prob.to_x(th0), np.zeros(len(prob.names)), np.ones(len(prob.names)),
                    prob.eq_tol, prob.ineq_tol, max_iter=max_iter, xtol_rel=XTOL_REL, ftol_rel=FTOL_REL,
-                   max_time_s=max_time_s, should_stop=should_stop)
+                   max_time_s=max_time_s, should_stop=should_stop, stall_iters=STALL_ITERS)
     theta = prob.to_theta(res.x)
     # Independent re-check at the returned θ (fresh forward, no cache).
     ev = prob.evaluate(prob.to_x(theta), False)

@@ -29,3 +29,8 @@ class TopologyRecord(BaseModel):
     reason: str | None = None  # why infeasible, or the error
     best_so_far_m2s: float | None = None
     design: dict[str, Any] | None = None
+    # Optional (design search): survey_rate_m2s above is r_survey, the area rate while
+    # surveying (the fleet solver's rate); these are a_sortie / t_sortie (eq. 14's L_rate,
+    # the paper's Fig. 3 "survey rate"), of this topology and of the best so far.
+    sortie_rate_m2s: float | None = None
+    best_sortie_rate_m2s: float | None = None

@@ -96,10 +96,16 @@ def minimize(
     ftol_rel: float = 1e-10,
     max_time_s: float | None = None,
     should_stop: Callable[[], bool] | None = None,
+    stall_iters: int | None = None,
+    stall_rtol: float = 1e-6,
 ) -> SlsqpResult:
     """Minimise f(x) s.t. eq(x) = 0 (± eq_tol), ineq(x) ≤ ineq_tol, lower ≤ x ≤ upper.
 
-    `max_iter` bounds the number of objective evaluations NLopt makes.
+    `max_iter` bounds the number of objective evaluations NLopt makes. With
+    `stall_iters`, the run also stops (as converged) once a feasible point exists and
+    `stall_iters` gradient evaluations in a row have not improved the best feasible
+    objective by more than `stall_rtol` (relative) — SLSQP crawls when the trim
+    equations are nearly dependent at the optimum.
     """
     t0 = time.perf_counter()
     x0 = np.clip(np.asarray(x0, dtype=float), lower, upper)
@@ -108,9 +114,9 @@ def minimize(
     ineq_tol = np.asarray(ineq_tol, dtype=float)
     opt = nlopt.opt(nlopt.LD_SLSQP, n)
     state: dict = {"key": None, "ev": None, "n_eval": 0, "n_grad": 0, "reason": None,
-                   "best_x": None, "best_f": np.inf, "best_viol": np.inf, "best_any_x": None}
+                   "best_x": None, "best_f": np.inf, "best_viol": np.inf, "best_any_x": None, "stall": 0, "stalled": False}
 
-    def stop(reason: str) -> None:
+    def stop(reason: str | None) -> None:
         if state["reason"] is None:
             state["reason"] = reason
         opt.force_stop()
@@ -136,8 +142,14 @@ def minimize(
                 return None
             state["key"], state["ev"] = key, ev
             viol = violation(ev, eq_tol, ineq_tol)
+            improved = viol <= 0.0 and ev.f < state["best_f"] - stall_rtol * max(abs(state["best_f"]), 1e-12)
             if viol <= 0.0 and ev.f < state["best_f"]:
                 state["best_x"], state["best_f"] = x.copy(), ev.f
+            if need_grad and np.isfinite(state["best_f"]):
+                state["stall"] = 0 if improved else state["stall"] + 1
+                if stall_iters is not None and state["stall"] >= stall_iters:
+                    state["stalled"] = True
+                    opt.force_stop()
             if viol < state["best_viol"]:
                 state["best_viol"], state["best_any_x"] = viol, x.copy()
         return ev
@@ -199,7 +211,7 @@ def minimize(
     except Exception as exc:  # SystemError from callbacks, RuntimeError = FAILURE, ...
         code = int(opt.last_optimize_result())
         state["reason"] = state["reason"] or f"NLopt {type(exc).__name__}: {exc}"
-    if code == nlopt.FORCED_STOP and state["reason"] is None:
+    if code == nlopt.FORCED_STOP and state["reason"] is None and not state["stalled"]:
         state["reason"] = "forced stop"
 
     # Verify the returned point ourselves; fall back on the best feasible point seen.
@@ -232,7 +244,7 @@ def minimize(
         evaluations=int(state["n_eval"]),
         gradient_evaluations=int(state["n_grad"]),
         nlopt_code=code,
-        nlopt_message=_MESSAGES.get(code, str(code)),
+        nlopt_message="stalled (converged)" if state["stalled"] else _MESSAGES.get(code, str(code)),
         wall_s=time.perf_counter() - t0,
         reason=state["reason"],
     )

@@ -1,0 +1,60 @@
+"""The lightest vehicle that can hold the bay at a depth rating: a lower bound on mass.
+
+The smallest design the grammar allows (nose, one hull segment with one battery
+and the bay, tail, main thruster: the paper's Fig. 2) with its geometry chosen by
+SLSQP to minimise mass subject to the component-fit constraints. If a mass limit
+is below this, no topology can be feasible.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from core.catalog import Catalog, load_catalog
+from core.design.problem import DTYPE, DesignTask, TopologyProblem
+from core.design.slsqp import Evaluation, minimize
+from core.grammar import derive
+from core.mission.energy import MissionConstants
+
+MINIMAL_DERIVATION = [
+    ("make_vehicle", 0), ("end_body", 2), ("hull_segment", 4), ("add_battery", 6),
+    ("add_bay", 8), ("end_contents", 10), ("main_t200", 3),
+]
+
+
+@dataclass(frozen=True)
+class LightestVehicle:
+    depth_m: float
+    mass_kg: float  # the whole minimal vehicle
+    hull_mass_kg: float  # its pressure hull alone (walls + end caps)
+    feasible: bool  # the fit constraints were met
+
+
+def lightest_vehicle(depth_m: float, *, catalog: Catalog | None = None, rho: float = 1027.0) -> LightestVehicle:
+    cat = catalog if catalog is not None else load_catalog()
+    design = derive(MINIMAL_DERIVATION, catalog=cat).finalize()
+    task = DesignTask(1.0, depth_m, MissionConstants(rho=rho), catalog=cat)
+    prob = TopologyProblem(design, task)
+    lower = torch.from_numpy(prob.lower)
+    span = torch.from_numpy(prob.span)
+
+    def evaluate(x: np.ndarray, need_grad: bool) -> Evaluation:
+        xt = torch.tensor(x, dtype=DTYPE, requires_grad=need_grad)
+        with torch.set_grad_enabled(need_grad):
+            th = lower + xt * span
+            v = prob.vehicle({n: th[i] for i, n in enumerate(prob.names)})
+            y = torch.cat([v.mass.reshape(1), v.fit.reshape(-1)])
+        yv = y.detach().numpy()
+        if not need_grad:
+            return Evaluation(float(yv[0]), np.zeros(0), yv[1:].copy())
+        jac = np.stack([torch.autograd.grad(y[i], xt, retain_graph=True)[0].numpy() for i in range(y.numel())])
+        return Evaluation(float(yv[0]), np.zeros(0), yv[1:].copy(), jac[0], np.zeros((0, x.size)), jac[1:])
+
+    x0 = prob.to_x(prob.default_theta())
+    res = minimize(evaluate, x0, np.zeros_like(x0), np.ones_like(x0), np.zeros(0),
+                   np.full(len(prob.fit_names), 1e-9), max_iter=300, xtol_rel=1e-8, ftol_rel=1e-10)
+    with torch.no_grad():
+        v = prob.vehicle(prob.to_theta(res.x))
+    return LightestVehicle(depth_m, float(v.mass), float(v.shell_mass), res.feasible)

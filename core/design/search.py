@@ -1,0 +1,201 @@
+"""Random topology search (paper §IV-B, §V-C; DESIGN.md §7).
+
+Topologies are drawn from the grammar's seeded sampler; each new one (by canonical
+hash) gets its continuous parameters from SLSQP; the best feasible design is kept.
+The search is a generator yielding one `TopologyRecord` per evaluated topology;
+a record carries the full design JSON when it is a new best.
+
+Seeds: the generator of a (mass limit, depth) search is seeded by
+SeedSequence([mission seed, mass limit in g, depth in mm]), so the same mission and
+seed give the same topologies, in the same order, for every library entry.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from core.catalog import Catalog, load_catalog
+from core.design.continuous import ContinuousResult, optimize_topology
+from core.design.lightest import lightest_vehicle
+from core.design.problem import DesignTask, TopologyProblem
+from core.design.records import TopologyRecord
+from core.errors import AuvfleetError, InfeasibleError, InputError
+from core.grammar import Design, sample_design
+
+MAX_DRAWS_PER_TOPOLOGY = 50  # duplicate draws allowed per budgeted topology before giving up
+
+
+def _int_option(name: str, value: Any, lo: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
+        raise InputError(name, f"must be an integer >= {lo}, got {value!r}")
+    return int(value)
+
+
+def _positive(name: str, value: Any, hi: float = math.inf) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise InputError(name, f"must be a number in (0, {hi:g}], got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or v <= 0 or v > hi:
+        raise InputError(name, f"must be a number in (0, {hi:g}], got {value!r}")
+    return v
+
+
+def search_seed(mission_seed: int, mass_limit_kg: float, depth_m: float) -> np.random.SeedSequence:
+    """The per-(mass, depth) seed derived from the mission seed."""
+    return np.random.SeedSequence([int(mission_seed), int(round(mass_limit_kg * 1e3)), int(round(depth_m * 1e3))])
+
+
+def candidate_record(metrics: dict[str, Any], mass_limit_kg: float, depth_m: float, topology_hash: str) -> dict:
+    """The fleet solver's view of a design (core.fleet.Candidate fields plus speeds and battery)."""
+    return {
+        "id": f"m{mass_limit_kg:g}-d{depth_m:g}-{topology_hash[:10]}",
+        # within the 1e-6 relative mass tolerance the limit itself is reported
+        "mass_kg": min(metrics["mass_kg"], mass_limit_kg),
+        "depth_m": depth_m,
+        "survey_rate_m2s": metrics["r_survey_m2s"],  # area rate while surveying (eq. 21)
+        "t_survey_s": metrics["t_survey_s"],
+        "t_transit_s": metrics["t_transit_s"],
+        "v_survey": metrics["v_survey"],
+        "v_transit": metrics["v_transit"],
+        "battery_wh": metrics["battery_energy_wh"],
+        "sortie_rate_m2s": metrics["sortie_rate_m2s"],  # a_sortie / t_sortie (eq. 14, Fig. 3)
+    }
+
+
+def design_json(design: Design, result: ContinuousResult, task: DesignTask) -> dict:
+    out = design.with_theta(result.theta).to_json()
+    out["metrics"] = result.metrics
+    out["candidate"] = candidate_record(result.metrics, task.mass_limit_kg, task.depth_m, design.topology_hash())
+    out["optimisation"] = {
+        "objective_m2s": result.objective, "iterations": result.iterations, "evaluations": result.evaluations,
+        "nlopt_code": result.nlopt_code, "nlopt_message": result.nlopt_message,
+        "max_violation": result.max_violation, "wall_s": result.wall_s,
+    }
+    return out
+
+
+def impossible_reason(mass_limit_kg: float, depth_m: float, catalog: Catalog, rho: float) -> str | None:
+    """Why no topology can meet the mass limit at this depth, or None."""
+    lv = lightest_vehicle(depth_m, catalog=catalog, rho=rho)
+    if mass_limit_kg >= lv.mass_kg:
+        return None
+    if mass_limit_kg < lv.hull_mass_kg:
+        return (f"a {mass_limit_kg:g} kg vehicle cannot carry a {depth_m:g} m hull: "
+                f"the lightest feasible hull alone weighs {lv.hull_mass_kg:.3g} kg")
+    return (f"a {mass_limit_kg:g} kg vehicle cannot carry a {depth_m:g} m hull: the lightest feasible hull "
+            f"alone weighs {lv.hull_mass_kg:.3g} kg and the lightest complete vehicle {lv.mass_kg:.3g} kg")
+
+
+def search(
+    mission: Any,
+    mass_limit_kg: float,
+    depth_m: float,
+    *,
+    topologies: int | None = None,
+    seed: int | None = None,
+    slsqp_max_iter: int | None = None,
+    wall_time_s: float | None = None,
+    should_stop: Callable[[], bool] | None = None,
+    catalog: Catalog | None = None,
+) -> Iterator[TopologyRecord]:
+    """Yield one record per evaluated topology; stop at the budget, the wall time or `should_stop()`."""
+    mass_limit_kg = _positive("mass_limit_kg", mass_limit_kg, 1e6)
+    depth_m = _positive("depth_m", depth_m, 11000.0)
+    budget_cfg = getattr(mission, "search", None)
+    budget = _int_option("topologies", topologies if topologies is not None else budget_cfg.topologies, 1)
+    base_seed = _int_option("seed", seed if seed is not None else budget_cfg.seed, 0)
+    max_iter = _int_option("slsqp_max_iter",
+                           slsqp_max_iter if slsqp_max_iter is not None else budget_cfg.slsqp_max_iter, 1)
+    if wall_time_s is None and budget_cfg is not None:
+        wall_time_s = getattr(budget_cfg, "wall_time_s", None)
+    if wall_time_s is not None:
+        wall_time_s = _positive("wall_time_s", wall_time_s)
+    cat = catalog if catalog is not None else load_catalog()
+    task = DesignTask.from_mission(mission, mass_limit_kg, depth_m, catalog=cat)
+    return _search(task, budget, base_seed, max_iter, wall_time_s, should_stop)
+
+
+def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_time_s: float | None,
+            should_stop: Callable[[], bool] | None) -> Iterator[TopologyRecord]:
+    t_start = time.perf_counter()
+    reason = impossible_reason(task.mass_limit_kg, task.depth_m, task.catalog, task.constants.rho)
+    if reason is not None:
+        yield TopologyRecord(index=0, budget=budget, topology_hash="", explanation="(none)", feasible=False,
+                             reason=reason, wall_s=time.perf_counter() - t_start)
+        return
+    rng = np.random.default_rng(search_seed(base_seed, task.mass_limit_kg, task.depth_m))
+    seen: set[str] = set()
+    best_obj, best_rate, best_sortie = math.inf, None, None
+    index = draws = 0
+
+    def out_of_time() -> bool:
+        return wall_time_s is not None and time.perf_counter() - t_start >= wall_time_s
+
+    def stop_now() -> bool:
+        return (should_stop is not None and should_stop()) or out_of_time()
+
+    while index < budget and draws < MAX_DRAWS_PER_TOPOLOGY * budget:
+        if stop_now():
+            return
+        draws += 1
+        design = sample_design(rng, catalog=task.catalog)
+        h = design.topology_hash()
+        if h in seen:
+            continue
+        seen.add(h)
+        t0 = time.perf_counter()
+        common = dict(index=index, budget=budget, topology_hash=h, explanation=design.explain())
+        try:
+            remaining = None if wall_time_s is None else max(wall_time_s - (t0 - t_start), 1e-3)
+            res = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now,
+                                    problem=TopologyProblem(design, task), max_time_s=remaining)
+        except (AuvfleetError, ValueError, ArithmeticError, RuntimeError) as exc:
+            yield TopologyRecord(**common, feasible=False, reason=f"{type(exc).__name__}: {exc}",
+                                 wall_s=time.perf_counter() - t0, best_so_far_m2s=best_rate,
+                                 best_sortie_rate_m2s=best_sortie)
+            index += 1
+            continue
+        new_best = res.feasible and res.objective is not None and res.objective < best_obj
+        design_out = None
+        if new_best:
+            best_obj = res.objective
+            best_rate = res.metrics["r_survey_m2s"]
+            best_sortie = res.metrics["sortie_rate_m2s"]
+            design_out = design_json(design, res, task)
+        m = res.metrics
+        yield TopologyRecord(
+            **common, feasible=res.feasible,
+            survey_rate_m2s=m.get("r_survey_m2s") if res.feasible else None,
+            sortie_rate_m2s=m.get("sortie_rate_m2s") if res.feasible else None,
+            objective=res.objective, max_violation=res.max_violation, iterations=res.iterations,
+            nlopt_code=res.nlopt_code, wall_s=res.wall_s, reason=res.reason,
+            best_so_far_m2s=best_rate, best_sortie_rate_m2s=best_sortie, design=design_out,
+        )
+        index += 1
+        if res.reason == "cancelled":
+            return
+
+
+def best_design(mission: Any, mass_limit_kg: float, depth_m: float, **kwargs: Any) -> dict:
+    """Run the search to the end; the best feasible design JSON, or InfeasibleError saying why."""
+    best, records = None, []
+    for rec in search(mission, mass_limit_kg, depth_m, **kwargs):
+        records.append(rec)
+        if rec.design is not None:
+            best = rec.design
+    if best is None:
+        raise InfeasibleError(no_design_reason(records, mass_limit_kg, depth_m))
+    return best
+
+
+def no_design_reason(records: list[TopologyRecord], mass_limit_kg: float, depth_m: float) -> str:
+    if len(records) == 1 and not records[0].topology_hash and records[0].reason:
+        return records[0].reason
+    if not records:
+        return f"no topology was evaluated for {mass_limit_kg:g} kg at {depth_m:g} m (stopped before the first)"
+    reasons = "; ".join(sorted({(r.reason or "infeasible") for r in records})[:3])
+    return (f"none of the {len(records)} topologies tried is feasible for {mass_limit_kg:g} kg at "
+            f"{depth_m:g} m: {reasons}")
