@@ -1,0 +1,78 @@
+"""`auvfleet design --mission M.yaml --mass 500 --depth 600 [--topologies N] [--seed S] -o design.json`.
+
+Runs the random topology search for one (mass limit, depth rating) pair, shows a
+progress bar on stderr and writes the best design JSON (graph, θ, metrics,
+candidate record). No feasible design: the reason, exit 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from core.design.search import no_design_reason, search
+from core.errors import InfeasibleError, InputError
+from core.mission.spec import load_mission
+
+BAR_WIDTH = 24
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "design",
+        help="design one vehicle: random topology search with SLSQP on each topology",
+        description="Find the design of highest survey rate for a mass limit and a depth rating (paper eq. 14).",
+    )
+    p.add_argument("--mission", required=True, metavar="M.yaml", help="mission spec (Table I fields)")
+    p.add_argument("--mass", required=True, type=float, help="mass limit (kg)")
+    p.add_argument("--depth", required=True, type=float, help="depth rating (m)")
+    p.add_argument("--topologies", type=int, default=None, help="topologies to evaluate (default: the mission's)")
+    p.add_argument("--seed", type=int, default=None, help="search seed (default: the mission's)")
+    p.add_argument("--slsqp-max-iter", type=int, default=None, help="SLSQP evaluations per topology")
+    p.add_argument("--wall-time", type=float, default=None, help="wall-clock budget (s)")
+    p.add_argument("-o", "--output", required=True, metavar="design.json", help="where to write the best design")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _bar(done: int, budget: int, best: float | None, best_sortie: float | None, elapsed: float) -> str:
+    frac = done / budget if budget else 1.0
+    filled = int(round(BAR_WIDTH * frac))
+    eta = elapsed / done * (budget - done) if done else float("nan")
+    best_txt = "-" if best is None else f"{best_sortie:.2f} m²/s (r_survey {best:.1f})"
+    return (f"\r[{'#' * filled}{'.' * (BAR_WIDTH - filled)}] {done}/{budget} topologies, "
+            f"best survey rate {best_txt}, ETA {eta:.0f} s ")
+
+
+def run(args: argparse.Namespace) -> int:
+    mission = load_mission(args.mission)
+    out = Path(args.output)
+    if out.exists() and out.is_dir():
+        raise InputError("output", f"{out} is a directory")
+    t0 = time.perf_counter()
+    best, records = None, []
+    gen = search(mission, args.mass, args.depth, topologies=args.topologies, seed=args.seed,
+                 slsqp_max_iter=args.slsqp_max_iter, wall_time_s=args.wall_time)
+    for rec in gen:
+        records.append(rec)
+        if rec.design is not None:
+            best = rec.design
+        if not args.quiet and rec.topology_hash:
+            print(_bar(rec.index + 1, rec.budget, rec.best_so_far_m2s, rec.best_sortie_rate_m2s,
+                       time.perf_counter() - t0), end="", file=sys.stderr, flush=True)
+    if not args.quiet:
+        print(file=sys.stderr)
+    if best is None:
+        raise InfeasibleError(no_design_reason(records, args.mass, args.depth))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(best, indent=2))
+    c = best["candidate"]
+    n_feasible = sum(r.feasible for r in records)
+    print(f"best of {len(records)} topologies ({n_feasible} feasible): {best['explanation']}\n"
+          f"mass {best['metrics']['mass_kg']:.1f} kg (limit {args.mass:g}), depth {args.depth:g} m, "
+          f"survey rate {c['sortie_rate_m2s']:.2f} m²/s per sortie cycle (r_survey {c['survey_rate_m2s']:.1f} m²/s), "
+          f"t_survey {c['t_survey_s'] / 3600:.1f} h, t_transit {c['t_transit_s'] / 3600:.1f} h, "
+          f"battery {c['battery_wh'] / 1000:.1f} kWh -> {out}")
+    return 0
