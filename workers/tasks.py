@@ -100,15 +100,14 @@ def search_messages(
     render: bool = True,
 ) -> Iterator[dict[str, Any]]:
     """The message stream of one design search (the body of the Ray task)."""
-    from core.design.search import search
+    from core.design.search import no_design_reason, search
     from core.errors import InfeasibleError
     from core.mission.spec import Mission
 
     mission = Mission.model_validate(mission_spec)
     where = {"pid": os.getpid(), "node": socket.gethostname()}
     best: dict[str, Any] | None = None
-    last_reason: str | None = None
-    count = 0
+    records = []
 
     def produce(should_stop: Callable[[], bool]) -> Iterator[Any]:
         return search(mission, mass_limit_kg, depth_m, should_stop=should_stop)
@@ -118,10 +117,9 @@ def search_messages(
         for kind, record in stream:
             if kind == "end":
                 break
-            count += 1
+            records.append(record.model_copy(update={"design": None}))
             if record.design is not None:
                 best = record.design
-            last_reason = record.reason or last_reason
             yield {"type": "topology", "record": record.model_dump(mode="json"), **where}
     except InfeasibleError as exc:
         yield {"type": "end", "status": "infeasible", "reason": str(exc), **where}
@@ -129,13 +127,8 @@ def search_messages(
     finally:
         stream.close()  # on cancellation: stop and join the search thread now
     if best is None:
-        reason = last_reason or "no topology was feasible"
-        yield {
-            "type": "end",
-            "status": "infeasible",
-            "reason": f"no feasible design among {count} topologies: {reason}",
-            **where,
-        }
+        reason = no_design_reason(records, mass_limit_kg, depth_m)
+        yield {"type": "end", "status": "infeasible", "reason": reason, **where}
         return
     yield design_artifacts(best, depth_m, render)
     yield {"type": "end", "status": "succeeded", "reason": None, **where}

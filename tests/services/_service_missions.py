@@ -13,7 +13,7 @@ def paper_mission() -> dict[str, Any]:
     return yaml.safe_load((ROOT / "examples" / "paper_mission.yaml").read_text())
 
 
-def tiny_mission(name: str = "tiny", *, topologies: int = 2, seed: int = 0, slsqp_max_iter: int = 25,
+def tiny_mission(name: str = "tiny", *, topologies: int = 2, seed: int = 0, slsqp_max_iter: int = 100,
                  homogeneous_counts: list[int] | None = None, **overrides: Any) -> dict[str, Any]:
     """2 masses × 2 depths, a few topologies, few SLSQP iterations."""
     m = paper_mission()
