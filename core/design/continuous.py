@@ -20,7 +20,7 @@ from core.grammar import Design
 
 XTOL_REL = 1e-4
 FTOL_REL = 1e-6
-STALL_ITERS = 20  # gradient evaluations without a 1e-6 relative gain on the best feasible point
+STALL_ITERS = 8  # gradient evaluations within 1e-4 (relative) of each other and 1e-3 of feasible
 
 
 @dataclass(frozen=True)
@@ -66,7 +66,10 @@ def optimize_topology(
     res = minimize(evaluate, prob.to_x(th0), np.zeros(len(prob.names)), np.ones(len(prob.names)),
                    prob.eq_tol, prob.ineq_tol, max_iter=max_iter, xtol_rel=XTOL_REL, ftol_rel=FTOL_REL,
                    max_time_s=max_time_s, should_stop=should_stop, stall_iters=STALL_ITERS)
-    theta = prob.to_theta(res.x)
+    x = res.x
+    if res.reason is None and violation(prob.evaluate(x, False), prob.eq_tol, prob.ineq_tol) > 0.0:
+        x = project(prob, x)
+    theta = prob.to_theta(x)
     # Independent re-check at the returned θ (fresh forward, no cache).
     ev = prob.evaluate(prob.to_x(theta), False)
     viol = violation(ev, prob.eq_tol, prob.ineq_tol)
@@ -94,4 +97,32 @@ def optimize_topology(
         reason=reason,
         eval_s=eval_time[0],
     )
+
+
+PROJECTION_STEPS = 4
+ACTIVE = 1e-6  # an inequality this close to 0 (scaled units) is held at its value
+
+
+def project(prob: TopologyProblem, x: np.ndarray) -> np.ndarray:
+    """Newton projection onto the equalities and the active inequalities.
+
+    Each step is the least-norm solution of J_A dx = −c_A over the variables not at a
+    bound, then clipped to the bounds; it stops at the first feasible point. Returns
+    the input if no step gets feasible (the caller re-checks anyway)."""
+    x = np.asarray(x, dtype=float).copy()
+    for _ in range(PROJECTION_STEPS):
+        ev = prob.evaluate(x, True)
+        if not ev.finite():
+            break
+        if violation(ev, prob.eq_tol, prob.ineq_tol) <= 0.0:
+            return x
+        active = ev.ineq > -ACTIVE
+        c = np.r_[ev.eq, np.where(ev.ineq[active] > 0.0, ev.ineq[active], 0.0)]
+        jac = np.vstack([ev.deq, ev.dineq[active]])
+        free = (x > 1e-12) & (x < 1.0 - 1e-12)
+        dx = np.zeros_like(x)
+        dx[free] = np.linalg.lstsq(jac[:, free], -c, rcond=None)[0]
+        x = np.clip(x + dx, 0.0, 1.0)
+    ev = prob.evaluate(x, False)
+    return x if violation(ev, prob.eq_tol, prob.ineq_tol) <= 0.0 else np.asarray(x)
 

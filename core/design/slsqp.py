@@ -97,15 +97,18 @@ def minimize(
     max_time_s: float | None = None,
     should_stop: Callable[[], bool] | None = None,
     stall_iters: int | None = None,
-    stall_rtol: float = 1e-6,
+    stall_rtol: float = 1e-4,
+    stall_violation: float = 1e-3,
 ) -> SlsqpResult:
     """Minimise f(x) s.t. eq(x) = 0 (± eq_tol), ineq(x) ≤ ineq_tol, lower ≤ x ≤ upper.
 
     `max_iter` bounds the number of objective evaluations NLopt makes. With
-    `stall_iters`, the run also stops (as converged) once a feasible point exists and
-    `stall_iters` gradient evaluations in a row have not improved the best feasible
-    objective by more than `stall_rtol` (relative) — SLSQP crawls when the trim
-    equations are nearly dependent at the optimum.
+    `stall_iters`, the run also stops ("stalled") once the last `stall_iters`
+    gradient evaluations all had a violation ≤ `stall_violation` and objectives
+    within `stall_rtol` (relative) of each other: SLSQP then crawls along curved
+    equality constraints, and a final projection onto them (the caller's) is cheaper.
+    It also stops once a feasible point exists and 4 × `stall_iters` gradient
+    evaluations have not improved the best feasible objective by `stall_rtol`.
     """
     t0 = time.perf_counter()
     x0 = np.clip(np.asarray(x0, dtype=float), lower, upper)
@@ -114,7 +117,7 @@ def minimize(
     ineq_tol = np.asarray(ineq_tol, dtype=float)
     opt = nlopt.opt(nlopt.LD_SLSQP, n)
     state: dict = {"key": None, "ev": None, "n_eval": 0, "n_grad": 0, "reason": None,
-                   "best_x": None, "best_f": np.inf, "best_viol": np.inf, "best_any_x": None, "stall": 0, "stalled": False}
+                   "best_x": None, "best_f": np.inf, "best_viol": np.inf, "best_any_x": None, "window": [], "stalled": False, "last_x": None, "since_gain": 0}
 
     def stop(reason: str | None) -> None:
         if state["reason"] is None:
@@ -142,12 +145,25 @@ def minimize(
                 return None
             state["key"], state["ev"] = key, ev
             viol = violation(ev, eq_tol, ineq_tol)
-            improved = viol <= 0.0 and ev.f < state["best_f"] - stall_rtol * max(abs(state["best_f"]), 1e-12)
-            if viol <= 0.0 and ev.f < state["best_f"]:
+            gain = state["best_f"] - ev.f
+            if viol <= 0.0 and gain > 0.0:
+                if gain > stall_rtol * max(abs(ev.f), 1e-12):
+                    state["since_gain"] = 0
                 state["best_x"], state["best_f"] = x.copy(), ev.f
-            if need_grad and np.isfinite(state["best_f"]):
-                state["stall"] = 0 if improved else state["stall"] + 1
-                if stall_iters is not None and state["stall"] >= stall_iters:
+            if need_grad:
+                state["last_x"] = x.copy()
+                if np.isfinite(state["best_f"]):
+                    state["since_gain"] += 1
+                    if stall_iters is not None and state["since_gain"] > 4 * stall_iters:
+                        state["stalled"] = True  # feasible, and no real gain for a long while
+                        opt.force_stop()
+            if need_grad and stall_iters is not None:
+                win = state["window"]
+                win.append((ev.f, viol))
+                del win[:-stall_iters]
+                fs = [f for f, _ in win]
+                if (len(win) == stall_iters and max(v for _, v in win) <= stall_violation
+                        and max(fs) - min(fs) <= stall_rtol * max(abs(fs[-1]), 1e-12)):
                     state["stalled"] = True
                     opt.force_stop()
             if viol < state["best_viol"]:
@@ -219,7 +235,7 @@ def minimize(
         return (0, f) if viol <= 0.0 else (1, viol)
 
     best: tuple[float, float, np.ndarray] | None = None
-    seen = [state["best_x"], state["best_any_x"]]
+    seen = [state["best_x"], state["best_any_x"], state["last_x"]]
     for x in [x_out] + [x for x in seen if x is not None]:
         x = np.clip(x, lower, upper)
         try:
