@@ -67,26 +67,33 @@ def optimize_topology(
                    prob.eq_tol, prob.ineq_tol, max_iter=max_iter, xtol_rel=XTOL_REL, ftol_rel=FTOL_REL,
                    max_time_s=max_time_s, should_stop=should_stop, stall_iters=STALL_ITERS)
     x = res.x
-    if res.reason is None and violation(prob.evaluate(x, False), prob.eq_tol, prob.ineq_tol) > 0.0:
-        x = project(prob, x)
-    theta = prob.to_theta(x)
-    # Independent re-check at the returned θ (fresh forward, no cache).
-    ev = prob.evaluate(prob.to_x(theta), False)
-    viol = violation(ev, prob.eq_tol, prob.ineq_tol)
-    finite = bool(np.all(np.isfinite(np.r_[ev.f, ev.eq, ev.ineq])))
-    metrics = prob.metrics(theta) if finite else {}
-    feasible = finite and viol <= 0.0
     reason = res.reason
-    if not feasible and reason is None:
+    try:
+        if reason is None and violation(prob.evaluate(x, False), prob.eq_tol, prob.ineq_tol) > 0.0:
+            x = project(prob, x)
+        theta = prob.to_theta(x)
+        # Independent re-check at the returned θ (fresh forward, no cache).
+        ev = prob.evaluate(prob.to_x(theta), False)
+        finite = bool(np.all(np.isfinite(np.r_[ev.f, ev.eq, ev.ineq])))
+        viol = violation(ev, prob.eq_tol, prob.ineq_tol) if finite else float("inf")
+        metrics = prob.metrics(theta) if finite else {}
+    except (ValueError, ArithmeticError, RuntimeError) as exc:  # InputError is a ValueError
+        theta, finite, viol, metrics = prob.to_theta(x), False, float("inf"), {}
+        reason = reason or f"error in evaluation: {type(exc).__name__}: {exc}"
+        ev = None
+    feasible = finite and viol <= 0.0
+    if not feasible and reason is None and ev is not None:
         eq_names, in_names = prob.constraint_names()
         vals = np.r_[np.abs(ev.eq) - prob.eq_tol, ev.ineq - prob.ineq_tol]
         names = eq_names + in_names
         worst = int(np.argmax(vals))
         reason = f"infeasible after SLSQP ({res.nlopt_message}): worst constraint {names[worst]} misses by {vals[worst]:.3g}"
+    if not feasible and reason is None:
+        reason = "the model is not finite at the final point"
     return ContinuousResult(
-        objective=float(ev.f * OBJECTIVE_SCALE) if finite else None,
+        objective=float(ev.f * OBJECTIVE_SCALE) if finite and ev is not None else None,
         feasible=feasible,
-        max_violation=float(max(viol, 0.0)) if finite else float("inf"),
+        max_violation=float(max(viol, 0.0)),
         iterations=res.gradient_evaluations,
         evaluations=res.evaluations,
         nlopt_code=res.nlopt_code,

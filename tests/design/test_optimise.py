@@ -1,0 +1,100 @@
+"""An optimised design: trim (reference wrench balance + RK4 rollout), mass limit,
+t_survey recomputed from scratch; failures are recorded, not raised."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from core.design.continuous import optimize_topology
+from core.design.problem import DesignTask, TopologyProblem
+from core.sim import reference
+from core.sim.body import G_STANDARD
+from core.sim.curves import PAPER
+from core.sim.trim import check_trim
+
+MASS = 500.0
+
+
+@pytest.fixture(scope="module")
+def optimised(fig2, catalog):
+    task = DesignTask(MASS, 600.0, catalog=catalog)
+    res = optimize_topology(fig2, task, max_iter=300)
+    return task, TopologyProblem(fig2, task), res
+
+
+def test_result_record(optimised):
+    _, _, res = optimised
+    assert res.feasible and res.max_violation == 0.0
+    assert res.iterations >= 2 and res.evaluations >= res.iterations
+    assert res.wall_s > 0 and isinstance(res.nlopt_code, int)
+    assert res.objective == pytest.approx(-res.metrics["sortie_rate_m2s"], rel=1e-3)  # penalty ≈ 0
+
+
+def test_mass_limit_is_respected_and_binding(optimised):
+    _, _, res = optimised
+    assert res.metrics["mass_kg"] <= MASS * (1 + 1e-6)
+    assert res.metrics["mass_kg"] >= 0.99 * MASS  # more mass, more battery: the limit binds
+
+
+def test_t_survey_agrees_with_the_energy_model_from_scratch(optimised, mission):
+    """Recomputed with a fresh assembly, the pure-torch hydro reference and the DESIGN.md §6
+    formulas written out here (actuator-disk power by hand)."""
+    task, prob, res = optimised
+    th = res.theta
+    with torch.no_grad():
+        v = prob.vehicle(th)
+    rho, eta = 1027.0, 0.5
+    area = math.pi * prob.catalog.thruster("t200").prop_diameter_m ** 2 / 4
+
+    def power(t, u):
+        vi = (-u + math.sqrt(u * u + 2 * t / (rho * area))) / 2
+        return t * (u + vi) / eta
+
+    vt, vs = th["op.v_transit"], th["op.v_survey"]
+    drag1 = -float(reference.hydro_wrench(v.vertices, v.faces, torch.tensor([1.0, 0, 0, 0, 0, 0], dtype=torch.float64), v.cg, rho, PAPER)[0])
+    (main,) = prob.rows  # main thruster only
+    tt, ts = th[f"{main}.thrust_transit"], th[f"{main}.thrust_survey"]
+    # in trim the thrust is the drag D(v) = v² D(1 m/s), to the trim tolerance (1e-6 W)
+    weight = float(v.mass) * G_STANDARD
+    assert abs(tt - drag1 * vt**2) <= 2e-6 * weight and abs(ts - drag1 * vs**2) <= 2e-6 * weight
+    p_t = power(tt, vt) + 8.0
+    p_s = power(ts, vs) + 8.0 + 70.0
+    t_t = 2 * 100e3 / vt
+    t_s = (0.8 * float(v.battery_energy_wh) * 3600 - p_t * t_t) / p_s
+    assert res.metrics["t_survey_s"] == pytest.approx(t_s, rel=1e-7)
+    assert res.metrics["t_transit_s"] == pytest.approx(t_t, rel=1e-12)
+    assert res.metrics["r_survey_m2s"] == pytest.approx(vs * 400 * 0.5, rel=1e-12)
+
+
+def test_optimised_design_is_in_trim(optimised):
+    task, prob, res = optimised
+    th = res.theta
+    body = prob.rigid_body(th)
+    for phase in ("transit", "survey"):
+        speed, thrusts = th[f"op.v_{phase}"], prob.thrust_rows(th, phase)
+        # independent wrench balance with the pure-torch reference model
+        s = torch.zeros(12, dtype=torch.float64)
+        s[6] = speed
+        nudot = reference.state_derivative(body, s, torch.tensor(thrusts)).numpy()[6:]
+        wrench = body.mass_matrix() @ nudot
+        weight = body.mass * G_STANDARD
+        assert np.abs(wrench[:3]).max() <= 2e-6 * weight
+        assert np.abs(wrench[3:]).max() <= 2e-6 * weight * res.metrics["length_m"]
+        # held thrust for 600 s with the C++ RK4 rollout
+        chk = check_trim(body, speed, thrusts, horizon_s=600.0)
+        assert chk.steady, chk.reason
+        assert chk.velocity_drift < 0.02 and chk.attitude_drift < math.radians(1.0)
+
+
+def test_failures_inside_the_run_are_recorded(fig2, catalog):
+    task = DesignTask(MASS, 600.0, catalog=catalog)
+    prob = TopologyProblem(fig2, task)
+    bad = dict(prob.default_theta())
+    bad["op.v_survey"] = float("nan")  # NaN in the model → recorded, NLopt stopped, no exception
+    res = optimize_topology(fig2, task, max_iter=50, theta0=bad, problem=prob)
+    assert not res.feasible and res.reason
+    res = optimize_topology(fig2, task, max_iter=50, should_stop=lambda: True, problem=prob)
+    assert res.reason == "cancelled" and not res.feasible
