@@ -1,0 +1,120 @@
+"""The random topology search: determinism, records, impossible missions, bad input,
+and the Fig. 3 trends."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from core.design.continuous import optimize_topology
+from core.design.problem import DesignTask
+from core.design.search import best_design, search
+from core.errors import InfeasibleError, InputError
+from core.fleet.candidate import Candidate
+from core.mission import mission_from_dict
+
+SMALL = dict(topologies=2, slsqp_max_iter=150)
+
+
+@pytest.fixture(scope="module")
+def run_500_600(mission):
+    return list(search(mission, 500, 600, **SMALL))
+
+
+def test_records_and_best_design(run_500_600):
+    recs = run_500_600
+    assert [r.index for r in recs] == list(range(len(recs))) and len(recs) == 2
+    assert len({r.topology_hash for r in recs}) == len(recs)  # duplicates skipped
+    bests = [r for r in recs if r.design is not None]
+    assert bests, [r.reason for r in recs]
+    d = bests[-1].design
+    for key in ("nodes", "edges", "theta", "metrics", "candidate", "topology_hash"):
+        assert key in d
+    c = d["candidate"]
+    for key in ("mass_kg", "depth_m", "survey_rate_m2s", "t_survey_s", "t_transit_s", "v_survey",
+                "v_transit", "battery_wh"):
+        assert isinstance(c[key], float) and math.isfinite(c[key])
+    Candidate.from_mapping(c)  # the fleet solver accepts it
+    assert c["mass_kg"] <= 500 and c["depth_m"] == 600 and c["t_survey_s"] > 0
+    assert recs[-1].best_so_far_m2s == c["survey_rate_m2s"]
+    # a later record is a new best only if it beats the earlier best
+    objs = [r.objective for r in recs if r.design is not None]
+    assert objs == sorted(objs, reverse=True)
+
+
+def test_same_mission_and_seed_give_the_same_design(mission, run_500_600):
+    again = list(search(mission, 500, 600, **SMALL))
+    a = [r for r in run_500_600 if r.design][-1].design
+    b = [r for r in again if r.design][-1].design
+    assert a["topology_hash"] == b["topology_hash"]
+    assert a["theta"].keys() == b["theta"].keys()
+    assert max(abs(a["theta"][k] - b["theta"][k]) for k in a["theta"]) <= 1e-9
+    other = list(search(mission, 500, 600, topologies=2, slsqp_max_iter=1, seed=12345))
+    assert [r.topology_hash for r in other] != [r.topology_hash for r in run_500_600]
+
+
+def test_impossible_mission_says_why(mission):
+    (rec,) = list(search(mission, 5, 1000, topologies=3))
+    assert not rec.feasible
+    assert rec.reason.startswith("a 5 kg vehicle cannot carry a 1000 m hull: the lightest feasible hull alone weighs")
+    with pytest.raises(InfeasibleError, match="cannot carry a 1000 m hull"):
+        best_design(mission, 5, 1000, topologies=3)
+
+
+def test_failed_topologies_are_recorded_and_the_search_carries_on(mission):
+    # one SLSQP evaluation per topology: nothing converges, every topology still gets a record
+    recs = list(search(mission, 500, 600, topologies=3, slsqp_max_iter=1))
+    assert len(recs) == 3
+    assert all(r.reason for r in recs if not r.feasible)
+
+
+def test_cancellation_stops_promptly(mission):
+    calls = []
+
+    def stop():
+        calls.append(1)
+        return len(calls) > 3
+
+    recs = list(search(mission, 500, 600, topologies=5, slsqp_max_iter=500, should_stop=stop))
+    assert len(recs) <= 1 and (not recs or recs[0].reason == "cancelled")
+
+
+def test_bad_input_names_the_field(mission):
+    with pytest.raises(InputError, match="mass_limit_kg"):
+        search(mission, -1, 600)
+    with pytest.raises(InputError, match="depth_m"):
+        search(mission, 500, float("nan"))
+    with pytest.raises(InputError, match="topologies"):
+        search(mission, 500, 600, topologies=0)
+    data = mission.model_dump(by_alias=True)
+    data["colour"] = "red"
+    with pytest.raises(InputError, match="colour"):
+        mission_from_dict(data)
+
+
+# --- Fig. 3 trends, on one fixed topology (the paper's Fig. 2 vehicle) --------------
+# Tolerance: 1 % relative (SLSQP stops within 1e-4 of a local optimum).
+TOL = 0.01
+
+
+@pytest.fixture(scope="module")
+def grid(fig2, catalog):
+    out = {}
+    for mass, depth in ((300, 600), (1000, 600), (500, 400), (500, 1000)):
+        res = optimize_topology(fig2, DesignTask(mass, depth, catalog=catalog), max_iter=300)
+        assert res.feasible, res.reason
+        out[mass, depth] = res.metrics
+    return out
+
+
+def test_higher_mass_limit_gives_at_least_the_survey_rate(grid):
+    assert grid[1000, 600]["sortie_rate_m2s"] >= (1 - TOL) * grid[300, 600]["sortie_rate_m2s"]
+
+
+def test_battery_energy_grows_with_the_mass_limit(grid):
+    assert grid[1000, 600]["battery_energy_wh"] > grid[300, 600]["battery_energy_wh"]
+
+
+def test_deeper_rating_gives_a_hull_at_least_as_heavy(grid):
+    assert grid[500, 1000]["shell_mass_kg"] >= (1 - TOL) * grid[500, 400]["shell_mass_kg"]
+    assert grid[500, 1000]["sortie_rate_m2s"] <= (1 + TOL) * grid[500, 400]["sortie_rate_m2s"]
