@@ -32,7 +32,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         db = open_database(settings.database_url, settings.db_busy_timeout_ms)
         await run_in_threadpool(upgrade, db)
         controller = Controller(db, settings)
-        await run_in_threadpool(controller.start)
+        # In the event-loop thread, not a pool thread: a local Ray instance's processes
+        # die with the thread that started them (parent-death signal), and idle pool
+        # threads exit after a while.
+        controller.start()
         app.state.db, app.state.controller, app.state.settings = db, controller, settings
         log.info("auvfleet API ready: db %s, %d Ray CPUs", db.url, controller.parallelism)
         try:
