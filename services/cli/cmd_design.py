@@ -33,6 +33,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--slsqp-max-iter", type=int, default=None, help="SLSQP evaluations per topology")
     p.add_argument("--wall-time", type=float, default=None, help="wall-clock budget (s)")
     p.add_argument("-o", "--output", required=True, metavar="design.json", help="where to write the best design")
+    p.add_argument("--png", default=None, metavar="design.png", help="also draw the best design, survey rate printed")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -69,6 +70,8 @@ def run(args: argparse.Namespace) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(best, indent=2))
     c = best["candidate"]
+    if args.png:
+        render_best(best, args.png, args.mass, args.depth)
     n_feasible = sum(r.feasible for r in records)
     print(f"best of {len(records)} topologies ({n_feasible} feasible): {best['explanation']}\n"
           f"mass {best['metrics']['mass_kg']:.1f} kg (limit {args.mass:g}), depth {args.depth:g} m, "
@@ -76,3 +79,14 @@ def run(args: argparse.Namespace) -> int:
           f"t_survey {c['t_survey_s'] / 3600:.1f} h, t_transit {c['t_transit_s'] / 3600:.1f} h, "
           f"battery {c['battery_wh'] / 1000:.1f} kWh -> {out}")
     return 0
+
+
+def render_best(best: dict, path: str, mass: float, depth: float) -> Path:
+    """The design drawn as in the paper's Fig. 3, its survey rate in the title."""
+    from core.grammar import Design
+    from core.report.render import render_design
+
+    c = best["candidate"]
+    title = (f"{mass:g} kg, {depth:g} m: survey rate {c['sortie_rate_m2s']:.1f} m²/s "
+             f"(r_survey {c['survey_rate_m2s']:.0f} m²/s while surveying)\n{best['explanation']}")
+    return render_design(Design.from_json(best), path, title, depth_m=depth)
