@@ -247,6 +247,7 @@ class TopologyProblem:
             "thrust_transit_n": [float(a) for a in o.thrust_transit],
             "thrust_survey_n": [float(a) for a in o.thrust_survey],
             "mesh_triangles": int(v.faces.shape[0]),
+            "mesh_resolution": dict(vars(self.task.resolution)),  # metrics hold on this mesh
         }
 
     def rigid_body(self, theta: dict[str, float]) -> RigidBody:

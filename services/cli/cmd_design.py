@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -83,10 +84,13 @@ def run(args: argparse.Namespace) -> int:
 
 def render_best(best: dict, path: str, mass: float, depth: float) -> Path:
     """The design drawn as in the paper's Fig. 3, its survey rate in the title."""
+    from core.design.problem import OPTIMISATION_MESH
     from core.grammar import Design
     from core.report.render import render_design
 
     c = best["candidate"]
     title = (f"{mass:g} kg, {depth:g} m: survey rate {c['sortie_rate_m2s']:.1f} m²/s "
-             f"(r_survey {c['survey_rate_m2s']:.0f} m²/s while surveying)\n{best['explanation']}")
-    return render_design(Design.from_json(best), path, title, depth_m=depth)
+             f"(r_survey {c['survey_rate_m2s']:.0f} m²/s while surveying)\n"
+             + "\n".join(textwrap.wrap(best["explanation"], 110)))
+    # the mesh the optimiser used, so the drawn mass properties are the optimised ones
+    return render_design(Design.from_json(best), path, title, depth_m=depth, resolution=OPTIMISATION_MESH)
