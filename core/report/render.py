@@ -71,7 +71,8 @@ def _draw_3d(ax, vehicle: Vehicle) -> None:
     ax.set_zticks([])
 
 
-def _draw_side(ax, vehicle: Vehicle) -> None:
+def draw_side(ax, vehicle: Vehicle, *, legend: bool = True, labels: bool = True) -> None:
+    """Side elevation (x–z) of a vehicle on a matplotlib axis."""
     V = _np(vehicle.vertices)
     # silhouette: the outline of the surface of revolution in the x–z plane
     r = np.hypot(V[:, 1], V[:, 2])
@@ -105,9 +106,11 @@ def _draw_side(ax, vehicle: Vehicle) -> None:
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
     R = float(np.abs(V[:, 1:]).max())
     ax.set_ylim(-1.6 * R - pad, 1.6 * R + pad)
-    ax.set_xlabel("x (m), nose at 0")
-    ax.set_ylabel("−z (m)")
-    ax.legend(loc="upper right", fontsize=7)
+    if labels:
+        ax.set_xlabel("x (m), nose at 0")
+        ax.set_ylabel("−z (m)")
+    if legend:
+        ax.legend(loc="upper right", fontsize=7)
 
 
 def render_vehicle(vehicle: Vehicle, path: str | Path, title: str | None = None, *, dpi: int = 120) -> Path:
@@ -117,7 +120,7 @@ def render_vehicle(vehicle: Vehicle, path: str | Path, title: str | None = None,
     ax3 = fig.add_subplot(grid[0], projection="3d")
     _draw_3d(ax3, vehicle)
     ax2 = fig.add_subplot(grid[1])
-    _draw_side(ax2, vehicle)
+    draw_side(ax2, vehicle)
     summary = (
         f"L {float(vehicle.length):.2f} m, D {float(vehicle.max_diameter):.3f} m, "
         f"mass {float(vehicle.mass):.1f} kg, displaced {1000 * float(vehicle.volume):.1f} L, "

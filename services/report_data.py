@@ -1,0 +1,49 @@
+"""Read a finished mission from the database into a report record (core.report.data.RunData)."""
+from __future__ import annotations
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from core.errors import InputError
+from core.report.data import DesignEntry, RunData
+from services.db.models import DesignTask, Mission, TopologyEvaluation
+
+
+def collect_run(session: Session, mission_id: int) -> RunData:
+    m = session.get(Mission, mission_id)
+    if m is None:
+        raise InputError("mission", f"no mission with id {mission_id}")
+    tasks = session.scalars(select(DesignTask).where(DesignTask.mission_id == mission_id)
+                            .order_by(DesignTask.id)).all()
+    entries: list[DesignEntry] = []
+    for t in tasks:
+        d = t.design
+        convergence: tuple[float | None, ...] = ()
+        wall = 0.0
+        if d is not None:
+            evals = session.scalars(select(TopologyEvaluation).where(TopologyEvaluation.design_id == d.id)
+                                    .order_by(TopologyEvaluation.index)).all()
+            convergence = tuple(e.best_so_far_m2s for e in evals)
+            wall = sum(e.wall_s for e in evals)
+        candidate = dict(d.candidate) if d is not None and d.candidate else None
+        if candidate is not None:
+            candidate["id"] = str(d.id)  # the fleet solver names designs by their database id
+        entries.append(DesignEntry(
+            id=str(d.id) if d is not None else f"task{t.id}",
+            kind=t.kind, mass_limit_kg=t.mass_limit_kg, depth_m=t.depth_m,
+            status=d.status if d is not None else "pending", vehicle_count=t.vehicle_count,
+            candidate=candidate, design=d.design_json if d is not None else None,
+            explanation=d.explanation if d is not None else None, error=d.error if d is not None else None,
+            topologies=len(convergence), convergence=convergence, wall_s=wall,
+        ))
+    fleet = None
+    homogeneous: tuple[dict, ...] = ()
+    if m.fleet is not None:
+        fleet = dict(m.fleet.solution)
+        fleet.setdefault("solver", {"seconds": m.fleet.solver_s})
+        homogeneous = tuple({**r, "n": r.get("n", r.get("vehicle_count"))} for r in m.fleet.homogeneous)
+    wall_s = None
+    if m.started_at is not None and m.finished_at is not None:
+        wall_s = (m.finished_at - m.started_at).total_seconds()
+    return RunData(mission=dict(m.spec), designs=tuple(entries), fleet=fleet, homogeneous=homogeneous,
+                   wall_s=wall_s, extras={"mission_id": m.id, "state": m.state})
