@@ -1,0 +1,100 @@
+"""The HTML pages in a real headless Chromium, served by a real uvicorn server."""
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.services._service_missions import tiny_mission
+from tests.services._service_server import Server
+
+pytestmark = pytest.mark.timeout(600)
+ROOT = Path(__file__).resolve().parents[2]
+ARTIFACTS = ROOT / "test-artifacts"
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+if not Path(CHROMIUM).exists() and not os.environ.get("CI"):
+    pytest.skip("Debian's chromium is not installed (.ci/run installs it)", allow_module_level=True)
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("web")
+    srv = Server(tmp / "web.db", tmp / "server.log").start()
+    yield srv
+    srv.stop()
+
+
+@pytest.fixture(scope="module")
+def finished_mission(server):
+    with server.client() as c:
+        r = c.post("/v1/missions", json=tiny_mission("web-tiny", topologies=1, seed=5, slsqp_max_iter=60,
+                                                      homogeneous_counts=[4]))
+        assert r.status_code == 202, r.text
+        mission_id = r.json()["id"]
+        deadline = time.monotonic() + 500
+        while time.monotonic() < deadline:
+            state = c.get(f"/v1/missions/{mission_id}").json()["state"]
+            if state in ("succeeded", "failed", "cancelled"):
+                break
+            time.sleep(1.0)
+        assert state == "succeeded", server.log()
+        fleet = c.get(f"/v1/missions/{mission_id}/fleet").json()
+    return mission_id, fleet
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+def _images_loaded(page) -> dict[str, int]:  # noqa: ANN001
+    page.wait_for_load_state("networkidle")
+    return page.evaluate("Object.fromEntries([...document.images].map(i => [i.id || i.src, i.naturalWidth]))")
+
+
+def test_mission_page_shows_the_fleet_table_and_its_pictures(server, finished_mission, browser):
+    mission_id, fleet = finished_mission
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    page.goto(f"{server.url}/missions/{mission_id}")
+    assert page.inner_text("#state") == "succeeded"
+    rows = page.locator("#fleet tr").all()[1:]
+    shown = {r.locator("td").nth(0).inner_text().removeprefix("design "): int(r.locator("td").nth(1).inner_text())
+             for r in rows}
+    assert shown == {k: int(v) for k, v in fleet["counts"].items()}
+    images = _images_loaded(page)
+    assert {"fig3", "fig4", "table2img", "conv"} <= set(images)
+    assert all(w > 0 for w in images.values()), images
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "mission_page.png"), full_page=True)
+    assert (ARTIFACTS / "mission_page.png").stat().st_size > 10_000
+    page.close()
+
+
+def test_mission_list_and_design_page(server, finished_mission, browser):
+    mission_id, fleet = finished_mission
+    page = browser.new_page()
+    page.goto(f"{server.url}/")
+    assert page.locator(f"tr[data-mission='{mission_id}'] .state").inner_text() == "succeeded"
+    design_id = next(iter(fleet["counts"]))
+    page.goto(f"{server.url}/designs/{design_id}")
+    assert _images_loaded(page).get("design-image", 0) > 0
+    href = page.get_attribute("#mesh-stl", "href")
+    assert href == f"/v1/designs/{design_id}/mesh?format=stl"
+    page.screenshot(path=str(ARTIFACTS / "design_page.png"), full_page=True)
+    page.close()
+
+
+def test_unknown_mission_page_is_404(server):
+    with server.client() as c:
+        assert c.get("/missions/999999").status_code == 404
