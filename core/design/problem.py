@@ -5,13 +5,19 @@ x = (θ − lower) / (upper − lower) ∈ [0, 1].
 
     minimise   −a_sortie / t_sortie + λ exp(−t_survey / τ)          eq. (14)
     subject to trim in transit and in survey (equalities, dimensionless)
-               t_survey ≥ 0,  m ≤ m_max,  components fit (inequalities)
+               t_survey ≥ 0,  m ≤ m_max,  components fit,
+               BG = z_CG − z_CB ≥ BG_MIN (inequalities)
+
+BG_MIN = 0.5 % of the maximum diameter: the CG at least that far below the CB
+(z down) gives roll and pitch a static restoring moment W·BG (metacentric
+stability); without it a hull whose components all sit on the axis, with
+thrusters on top, is statically unstable in roll.
 
 Units: the objective is in m²/s; λ = 1e3 m²/s and τ = 1 h, so the penalty is
 1000 m²/s at t_survey = 0 and below 0.05 m²/s once t_survey > 10 h.
 NLopt sees the objective divided by OBJECTIVE_SCALE and constraints scaled to O(1):
 trims as forces / W and moments / (W L); t_survey in hours; mass as (m − m_max)/m_max;
-fit in metres.
+fit and BG in metres.
 """
 from __future__ import annotations
 
@@ -45,9 +51,15 @@ TRIM_TOL = 1e-6  # dimensionless trim residual
 MASS_TOL = 1e-6  # relative
 FIT_TOL = 1e-6  # m
 SURVEY_TOL = 0.0  # h
+BG_MIN_FRACTION = 0.005  # BG ≥ 0.5 % of the maximum diameter
 
 # ~500 triangles for a one-hull design; the topology's template is built once.
 OPTIMISATION_MESH = Resolution(points_per_ring=12, nose_rings=6, hull_rings=2, tail_rings=6)
+
+
+def metacentric_bg(v: Vehicle) -> Tensor:
+    """BG = z_CG − z_CB (m, z down): > 0 when the CG is below the CB."""
+    return v.cg[2] - v.cb[2]
 
 
 def objective(s: Sortie) -> Tensor:
@@ -136,9 +148,9 @@ class TopologyProblem:
         self.survey_equations = self.equations if extras else (0,)
         self.fit_names = probe.fit_names
         self.n_eq = len(self.equations) + len(self.survey_equations)
-        self.n_ineq = 2 + len(self.fit_names)
+        self.n_ineq = 3 + len(self.fit_names)
         self.eq_tol = np.full(self.n_eq, TRIM_TOL)
-        self.ineq_tol = np.array([SURVEY_TOL, MASS_TOL] + [FIT_TOL] * len(self.fit_names))
+        self.ineq_tol = np.array([SURVEY_TOL, MASS_TOL, FIT_TOL] + [FIT_TOL] * len(self.fit_names))
 
     # ---- parameters ----------------------------------------------------------
     def default_theta(self) -> dict[str, float]:
@@ -154,7 +166,7 @@ class TopologyProblem:
     def constraint_names(self) -> tuple[list[str], list[str]]:
         eq = ([f"trim_transit.{EQUATION_NAMES[k]}" for k in self.equations]
               + [f"trim_survey.{EQUATION_NAMES[k]}" for k in self.survey_equations])
-        return eq, ["t_survey >= 0", "mass <= m_max", *self.fit_names]
+        return eq, ["t_survey >= 0", "mass <= m_max", "bg >= bg_min", *self.fit_names]
 
     # ---- forward model -------------------------------------------------------
     def vehicle(self, theta: dict[str, Any]) -> Vehicle:
@@ -182,6 +194,7 @@ class TopologyProblem:
         ineq = torch.cat([
             (-o.sortie.t_survey / 3600.0).reshape(1),
             ((o.vehicle.mass - t.mass_limit_kg) / t.mass_limit_kg).reshape(1),
+            (BG_MIN_FRACTION * o.vehicle.max_diameter - metacentric_bg(o.vehicle)).reshape(1),
             o.vehicle.fit.reshape(-1),
         ])
         return torch.cat([(o.objective / OBJECTIVE_SCALE).reshape(1), o.trim_transit[list(self.equations)],
@@ -228,6 +241,7 @@ class TopologyProblem:
             "wall_thickness_m": [float(t) for t in v.wall_thickness],
             "cg": [float(a) for a in v.cg],
             "cb": [float(a) for a in v.cb],
+            "bg_m": float(metacentric_bg(v)),
             "v_transit": theta["op.v_transit"],
             "v_survey": theta["op.v_survey"],
             "drag_at_1ms_n": -float(o.unit_wrench[0]),

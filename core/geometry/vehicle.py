@@ -9,9 +9,12 @@
 - nose and tail are free-flooding fairings: they add the fairing shell's mass
   and the buoyancy of that material only — the water inside them is counted
   neither as mass nor as displacement (a simplification);
-- batteries and the bay are solid cylinders on the axis, packed in their segment
-  as docs/internals.md says; battery diameter = fraction × the segment's smaller
-  inner diameter; thrusters are point masses that also displace their volume.
+- batteries and the bay are solid cylinders along x resting on the bottom of
+  their segment's bore (centre z = r_inner − r_component, z down, r_inner the
+  segment's smaller inner radius), so the CG sits below the CB as in a real AUV;
+  packed along x as docs/internals.md says; battery diameter = fraction × the
+  segment's smaller inner diameter; thrusters are point masses that also
+  displace their volume.
 
 Everything is float64 torch, differentiable in θ.
 """
@@ -221,7 +224,8 @@ def assemble(
         for kind, spec, l, r, m, pos in sized:
             xc = x_start - (0.5 * l + pos * slack) - before
             before = before + l
-            centre = torch.stack([xc, torch.zeros((), dtype=DTYPE), torch.zeros((), dtype=DTYPE)])
+            zc = r_inner_min[s] - r  # resting on the bottom of the bore (z down)
+            centre = torch.stack([xc, torch.zeros((), dtype=DTYPE), zc])
             key = "batteries" if kind == "battery" else "bay"
             parts[key] = parts[key] + solid_cylinder_moments(m, centre, r, l)
             placements.append(Placement(kind, spec.node_id, centre, r, l))

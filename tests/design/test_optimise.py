@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from core.design.continuous import optimize_topology
-from core.design.problem import DesignTask, TopologyProblem
+from core.design.problem import BG_MIN_FRACTION, DesignTask, TopologyProblem
 from core.sim import reference
 from core.sim.body import G_STANDARD
 from core.sim.curves import PAPER
@@ -87,6 +87,31 @@ def test_optimised_design_is_in_trim(optimised):
         chk = check_trim(body, speed, thrusts, horizon_s=600.0)
         assert chk.steady, chk.reason
         assert chk.velocity_drift < 0.02 and chk.attitude_drift < math.radians(1.0)
+
+
+@pytest.fixture(scope="module")
+def optimised_single(single, catalog):
+    task = DesignTask(MASS, 600.0, catalog=catalog)
+    res = optimize_topology(single, task, max_iter=300)
+    return task, TopologyProblem(single, task), res
+
+
+def test_optimised_design_with_extra_thrusters_is_steady(optimised_single):
+    """Centre-line (vertical-capable) thrusters on the hull top: the CG stays below the CB
+    by at least BG_MIN, and the held trim thrust keeps the RK4 rollout steady for 600 s."""
+    task, prob, res = optimised_single
+    assert res.feasible, res.reason
+    assert any(not t.main and not t.mirrored for t in prob.topology.thrusters)
+    th = res.theta
+    with torch.no_grad():
+        v = prob.vehicle(th)
+    bg = float(v.cg[2] - v.cb[2])
+    assert bg >= BG_MIN_FRACTION * float(v.max_diameter) - 1e-6
+    assert res.metrics["bg_m"] == pytest.approx(bg, rel=1e-12)
+    body = prob.rigid_body(th)
+    for phase in ("transit", "survey"):
+        chk = check_trim(body, th[f"op.v_{phase}"], prob.thrust_rows(th, phase), horizon_s=600.0)
+        assert chk.steady, f"{phase}: {chk.reason}"
 
 
 def test_failures_inside_the_run_are_recorded(fig2, catalog):

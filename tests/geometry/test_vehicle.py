@@ -115,6 +115,11 @@ def test_packing_and_fit(catalog):
     assert float(place[5].centre[0]) == pytest.approx(x0 - 0.5 - (0.125 + slack))
     t = float(v.wall_thickness[0])
     assert float(place[4].radius) == pytest.approx(catalog.battery().diameter_fraction * (0.1 - t))
+    # batteries and the bay rest on the bottom of the bore (z down): centre z = r_inner − r
+    for pl in place.values():
+        assert float(pl.centre[1]) == 0.0
+        assert float(pl.centre[2]) == pytest.approx((0.1 - t) - float(pl.radius), rel=1e-12)
+    assert float(v.cg[2]) > float(v.cb[2]) > -1e-12  # CG below the CB; the CB on the axis (no extra thrusters)
     fit = dict(zip(v.fit_names, v.fit.tolist()))
     assert fit["seg1.length"] == pytest.approx(-slack)
     assert fit["bay50.diameter"] == pytest.approx(catalog.bay().diameter_m - 2 * (0.1 - t))
