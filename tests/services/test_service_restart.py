@@ -23,8 +23,7 @@ def test_kill_and_restart_resumes_without_recomputing(tmp_path):
     server = Server(db_path, tmp_path / "server.log").start()
     try:
         with server.client() as c:
-            r = c.post("/v1/missions", json=tiny_mission("restart", seed=5, topologies=3,
-                                                          homogeneous_counts=[8]))
+            r = c.post("/v1/missions", json=tiny_mission("restart", homogeneous_counts=[8]))
             mission_id = r.json()["id"]
             deadline = time.monotonic() + 300
             done = {}
