@@ -98,9 +98,10 @@ class Design(Base):
     metrics: Mapped[dict[str, Any] | None] = mapped_column(JSON)
     candidate: Mapped[dict[str, Any] | None] = mapped_column(JSON)
     design_json: Mapped[dict[str, Any] | None] = mapped_column(JSON)
-    mesh_stl: Mapped[bytes | None] = mapped_column(LargeBinary)
-    mesh_glb: Mapped[bytes | None] = mapped_column(LargeBinary)
-    image_png: Mapped[bytes | None] = mapped_column(LargeBinary)
+    # Loaded only when asked for (the controller polls design rows often).
+    mesh_stl: Mapped[bytes | None] = mapped_column(LargeBinary, deferred=True)
+    mesh_glb: Mapped[bytes | None] = mapped_column(LargeBinary, deferred=True)
+    image_png: Mapped[bytes | None] = mapped_column(LargeBinary, deferred=True)
 
     created_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
     started_at: Mapped[datetime | None] = mapped_column(DateTime)

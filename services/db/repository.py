@@ -147,7 +147,18 @@ def mission_detail(session: Session, m: Mission, parallelism: int = 1) -> dict[s
     return out
 
 
-def design_summary(d: Design) -> dict[str, Any]:
+def artifact_flags(session: Session, design_ids: list[int]) -> dict[int, tuple[bool, bool]]:
+    """design id -> (has a mesh, has an image), without loading the bytes."""
+    if not design_ids:
+        return {}
+    rows = session.execute(
+        select(Design.id, Design.mesh_stl.is_not(None), Design.image_png.is_not(None)).where(Design.id.in_(design_ids))
+    ).all()
+    return {i: (bool(m), bool(p)) for i, m, p in rows}
+
+
+def design_summary(d: Design, flags: dict[int, tuple[bool, bool]] | None = None) -> dict[str, Any]:
+    has_mesh, has_image = (flags or {}).get(d.id, (False, False))
     return {
         "id": d.id,
         "status": d.status,
@@ -162,8 +173,8 @@ def design_summary(d: Design) -> dict[str, Any]:
         "best_rate_m2s": d.best_rate_m2s,
         "error": d.error,
         "candidate": d.candidate,
-        "has_mesh": d.mesh_stl is not None,
-        "has_image": d.image_png is not None,
+        "has_mesh": has_mesh,
+        "has_image": has_image,
         "links": {
             "self": f"/v1/designs/{d.id}",
             "mesh": f"/v1/designs/{d.id}/mesh?format=stl",
@@ -173,7 +184,7 @@ def design_summary(d: Design) -> dict[str, Any]:
 
 
 def design_detail(session: Session, d: Design) -> dict[str, Any]:
-    out = design_summary(d)
+    out = design_summary(d, artifact_flags(session, [d.id]))
     evals = session.scalars(
         select(TopologyEvaluation).where(TopologyEvaluation.design_id == d.id).order_by(TopologyEvaluation.index)
     )
@@ -208,6 +219,7 @@ def design_detail(session: Session, d: Design) -> dict[str, Any]:
 
 
 def mission_designs(session: Session, m: Mission) -> list[dict[str, Any]]:
+    flags = artifact_flags(session, [t.design_id for t in m.tasks if t.design_id is not None])
     out = []
     for t in m.tasks:
         row = {
@@ -215,7 +227,7 @@ def mission_designs(session: Session, m: Mission) -> list[dict[str, Any]]:
             "kind": t.kind,
             "vehicle_count": t.vehicle_count,
             "cached": t.cached,
-            "design": design_summary(t.design) if t.design is not None else None,
+            "design": design_summary(t.design, flags) if t.design is not None else None,
         }
         out.append(row)
     return out
@@ -261,8 +273,9 @@ def query_designs(
     descending = sort.startswith("-")
     column = SORTABLE[sort.lstrip("-")]
     order = (column.desc(), Design.id.desc()) if descending else (column.asc(), Design.id.asc())
-    rows = session.scalars(query.order_by(*order).offset(offset).limit(limit))
-    return [design_summary(d) for d in rows], int(total)
+    rows = list(session.scalars(query.order_by(*order).offset(offset).limit(limit)))
+    flags = artifact_flags(session, [d.id for d in rows])
+    return [design_summary(d, flags) for d in rows], int(total)
 
 
 def get_design(session: Session, design_id: int) -> Design | None:

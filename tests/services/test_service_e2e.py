@@ -71,6 +71,7 @@ def test_mission_succeeds_and_results_agree(server, finished):
         for design_id, count in fleet["counts"].items():
             d = stored[int(design_id)]
             assert count >= 1 and d["status"] == "succeeded" and d["candidate"]
+            assert d["has_mesh"] and d["has_image"]
             assert d["survey_rate_m2s"] == pytest.approx(d["candidate"]["survey_rate_m2s"])
             assert d["evaluations"] and max(e["index"] for e in d["evaluations"]) < 2
 
