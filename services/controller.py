@@ -306,7 +306,8 @@ class Controller:
                          claimed: set[int], to_solve: list[int]) -> None:
         designs = {t.design.id: t.design for t in m.tasks if t.design is not None}
         for d in designs.values():
-            idle = d.status in ("pending", "cancelled") or (d.status == "running" and d.id not in self._streams)
+            # No task of ours streams it (new, cancelled, or orphaned by a restart).
+            idle = d.id not in self._streams and d.status in ("pending", "running", "cancelled")
             if idle and d.id not in claimed:
                 claimed.add(d.id)
                 d.status, d.started_at, d.error = "running", utcnow(), None
@@ -412,7 +413,8 @@ class Controller:
                 status, error = "cancelled", "cancelled"
             self._finish_design(design_id, status, error)
             with self._lock:
-                self._streams.pop(design_id, None)
+                if self._streams.get(design_id) is stream:
+                    del self._streams[design_id]
             self._wake.set()
 
     def _apply(self, design_id: int, message: dict[str, Any]) -> None:
