@@ -231,3 +231,30 @@ def test_cli_submit_status_fleet_of(server, finished, tmp_path):
                             abs_tol=0.05)
     missing = subprocess.run([*cli, "status", "987654"], env=env, capture_output=True, text=True, timeout=60)
     assert missing.returncode == 2 and "not found" in missing.stderr and missing.stderr.count("\n") == 1
+
+
+def test_concurrent_submits_and_polls_while_the_controller_writes(server, finished):
+    """20 parallel submits (all served from the design cache, so the controller plans, solves
+    and writes fleets meanwhile) and 200 parallel polls: no error, no lost mission."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def submit(i: int):
+        with server.client() as c:
+            return c.post("/v1/missions", json=tiny_mission(f"burst-{i}"))
+
+    def poll(mission_id: int):
+        with server.client() as c:
+            return c.get(f"/v1/missions/{mission_id}")
+
+    with ThreadPoolExecutor(20) as pool:
+        submitted = list(pool.map(submit, range(20)))
+    assert [r.status_code for r in submitted] == [202] * 20
+    ids = [r.json()["id"] for r in submitted]
+    with ThreadPoolExecutor(50) as pool:
+        polled = list(pool.map(poll, [ids[i % 20] for i in range(200)]))
+    assert all(r.status_code == 200 for r in polled), [r.text[:200] for r in polled if r.status_code != 200]
+    with server.client() as c:
+        final = [wait_for(c, i, DONE, timeout_s=120) for i in ids]
+    assert [d["state"] for d in final] == ["succeeded"] * 20
+    assert sorted(d["name"] for d in final) == sorted(f"burst-{i}" for i in range(20))
+    assert "database is locked" not in server.log() and "Traceback" not in server.log()
