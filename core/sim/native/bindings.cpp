@@ -171,7 +171,8 @@ py::tuple hydro_wrench(const py::object& vertices, const py::object& faces, cons
   check_area(zero_area);
   check_finite_out(pw, 6, "vertices");
   check_finite_out(pnu, 36, "vertices");
-  check_finite_out(pv, Jv.size(), "vertices");
+  // J_cg = -(sum of J_v over vertices) is finite only if every entry of J_v is finite
+  check_finite_out(pcg, 18, "vertices");
   return py::make_tuple(w, Jnu, Jv, Jcg);
 }
 

@@ -52,76 +52,194 @@ inline void bernstein3(const double b[4], double t, double& val, double& der) {
   der = 3.0 * ((b[1] - b[0]) * s * s + 2.0 * (b[2] - b[1]) * t * s + (b[3] - b[2]) * t * t);
 }
 
-// Derivatives of one face's force w.r.t. its local variables u (= v_rel) and cr (= (b-a)x(c-a)).
-struct FaceJac {
-  M3 Fu, Fcr;
+// Faces go through the kernel two at a time: T is a pack of two doubles, one lane per face
+// (a GCC/Clang vector type; plain SSE2 on x86-64), or a double for a single face.
+typedef double Pack2 __attribute__((vector_size(16)));
+
+template <class T>
+struct Lanes;
+template <>
+struct Lanes<double> {
+  static constexpr int n = 1;
+  static double get(double x, int) { return x; }
+  static double splat(double x) { return x; }
+  static double sqrt(double x) { return std::sqrt(x); }
+};
+template <>
+struct Lanes<Pack2> {
+  static constexpr int n = 2;
+  static double get(Pack2 x, int l) { return x[l]; }
+  static Pack2 splat(double x) { return Pack2{x, x}; }
+  static Pack2 sqrt(Pack2 x) { return Pack2{std::sqrt(x[0]), std::sqrt(x[1])}; }
 };
 
-template <bool JAC>
-AUV_INLINE void face_wrench(V3 a, V3 b, V3 c, V3 v, V3 w, V3 cg, double rho, const Curves& cv,
-                        V3& F, V3& M, FaceJac* J) {
+template <class T>
+inline Vec3<T> splat3(V3 a) {
+  return {Lanes<T>::splat(a.x), Lanes<T>::splat(a.y), Lanes<T>::splat(a.z)};
+}
+
+// Rows of S(x) A for A given by its rows.
+template <class T>
+inline void skew_times(Vec3<T> x, const Vec3<T> A[3], Vec3<T> out[3]) {
+  out[0] = x.y * A[2] - x.z * A[1];
+  out[1] = x.z * A[0] - x.x * A[2];
+  out[2] = x.x * A[1] - x.y * A[0];
+}
+
+// The angle terms of one face from ct = (1-delta) n.d: ph, Cd, Cl and their slopes.
+struct Angle {
+  double ph, Cd, Cl, Cd_ph, Cl_ph, ph_c;
+};
+
+inline Angle angle_terms(double ct, const Curves& cv) {
   constexpr double kPi = 3.14159265358979323846;
-  const V3 e1 = b - a, e2 = c - a;
-  const V3 cr = cross(e1, e2);
-  const double L = std::sqrt(dot(cr, cr));
-  const double inv_L = 1.0 / L;
-  const double A = 0.5 * L;
-  const V3 n = inv_L * cr;
-  const V3 r = (1.0 / 3.0) * (a + b + c) - cg;
-  const V3 u = -(v + cross(w, r));
-  const double s2 = dot(u, u);
-  const double se = std::sqrt(s2 + cv.v_eps * cv.v_eps);
-  const double inv_se = 1.0 / se;
-  const V3 d = inv_se * u;
-  const double cn = dot(n, d);
-  const double ct = (1.0 - cv.clamp) * cn;
-  const double ph = -(2.0 / kPi) * std::asin(ct);
-  const double t = std::fabs(ph);
-  double Cd, Cd_t, Cl, Cl_ph;
-  bernstein3(cv.cd, t, Cd, Cd_t);
-  bernstein3(cv.cl, ph, Cl, Cl_ph);
-  const double k = 0.5 * rho * A * s2;
-  const V3 G = Cd * d - Cl * n;  // F = k G
-  F = k * G;
-  M = cross(r, F);
-  if (!JAC) return;
-
-  // d ph / d c = -(2/pi)(1-delta)/sqrt(1-ct^2)
-  const double ph_c = -(2.0 / kPi) * (1.0 - cv.clamp) / std::sqrt(1.0 - ct * ct);
+  Angle g;
+  g.ph = -(2.0 / kPi) * std::asin(ct);
+  double Cd_t;
+  bernstein3(cv.cd, std::fabs(g.ph), g.Cd, Cd_t);
+  bernstein3(cv.cl, g.ph, g.Cl, g.Cl_ph);
   // d Cd/d ph = sign(ph) Bd'(|ph|)   (Bd'(0) = 0 for the presets, so no kink at 0)
-  const double Cd_ph = (ph > 0 ? 1.0 : (ph < 0 ? -1.0 : 0.0)) * Cd_t;
-  // h = dG/dc = (Cd_ph d - Cl_ph n) dph/dc
-  const V3 h = ph_c * (Cd_ph * d - Cl_ph * n);
+  g.Cd_ph = (g.ph > 0 ? 1.0 : (g.ph < 0 ? -1.0 : 0.0)) * Cd_t;
+  // d ph / d c = -(2/pi)(1-delta)/sqrt(1-ct^2)
+  g.ph_c = -(2.0 / kPi) * (1.0 - cv.clamp) / std::sqrt(1.0 - ct * ct);
+  return g;
+}
 
+// Sums over faces of the wrench and of the J_nu pieces dF/du, S(r) dF/du, dF/du S(r),
+// S(r) dF/du S(r) (matrices as rows), one lane per face.
+template <class T>
+struct Sums {
+  Vec3<T> F, M;
+  Vec3<T> Fu[3], SrFu[3], FuSr[3], SrFuSr[3];
+};
+
+// Faces fi[0..n) (n = the lanes of T), none of zero area: adds their wrench to acc and,
+// when JAC, their J_nu pieces to acc and their vertex blocks to J_v (row stride rs).
+template <class T, bool JAC>
+AUV_INLINE void faces_kernel(const double* verts, const int64_t* const fi[], Vec3<T> v, Vec3<T> w,
+                             Vec3<T> cg, double rho, const Curves& cv, Sums<T>& acc, double* Jv,
+                             int64_t rs) {
+  using Ln = Lanes<T>;
+  constexpr int nl = Ln::n;
+  Vec3<T> a, b, c;
+  for (int l = 0; l < nl; ++l) {
+    const double *pa = verts + 3 * fi[l][0], *pb = verts + 3 * fi[l][1], *pc = verts + 3 * fi[l][2];
+    if constexpr (nl == 1) {
+      a = {pa[0], pa[1], pa[2]}, b = {pb[0], pb[1], pb[2]}, c = {pc[0], pc[1], pc[2]};
+    } else {
+      a.x[l] = pa[0], a.y[l] = pa[1], a.z[l] = pa[2];
+      b.x[l] = pb[0], b.y[l] = pb[1], b.z[l] = pb[2];
+      c.x[l] = pc[0], c.y[l] = pc[1], c.z[l] = pc[2];
+    }
+  }
+  const Vec3<T> cr = cross(b - a, c - a);
+  const T L = Ln::sqrt(dot(cr, cr));
+  const T inv_L = 1.0 / L;
+  const T A = 0.5 * L;
+  const Vec3<T> n = inv_L * cr;
+  const Vec3<T> r = (1.0 / 3.0) * (a + b + c) - cg;
+  const Vec3<T> u = -(v + cross(w, r));
+  const T s2 = dot(u, u);
+  const T se = Ln::sqrt(s2 + cv.v_eps * cv.v_eps);
+  const T inv_se = 1.0 / se;
+  const Vec3<T> d = inv_se * u;
+  const T cn = dot(n, d);
+  const T ct = (1.0 - cv.clamp) * cn;
+  T Cd, Cl, Cd_ph, Cl_ph, ph_c;
+  for (int l = 0; l < nl; ++l) {
+    const Angle g = angle_terms(Ln::get(ct, l), cv);
+    if constexpr (nl == 1) {
+      Cd = g.Cd, Cl = g.Cl, Cd_ph = g.Cd_ph, Cl_ph = g.Cl_ph, ph_c = g.ph_c;
+    } else {
+      Cd[l] = g.Cd, Cl[l] = g.Cl, Cd_ph[l] = g.Cd_ph, Cl_ph[l] = g.Cl_ph, ph_c[l] = g.ph_c;
+    }
+  }
+  const T k = (0.5 * rho) * A * s2;
+  const Vec3<T> G = Cd * d - Cl * n;  // F = k G
+  const Vec3<T> F = k * G;
+  acc.F = acc.F + F;
+  acc.M = acc.M + cross(r, F);
+  if constexpr (!JAC) return;
+
+  // h = dG/dc = (Cd_ph d - Cl_ph n) dph/dc
+  const Vec3<T> h = ph_c * (Cd_ph * d - Cl_ph * n);
   // w.r.t. u (n fixed): dd/du = (I - d d^T)/se, dc/du = (n - c d)^T/se, dk/du = rho A u^T,
   // dF/du = G (dk/du) + k (Cd dd/du + h dc/du)
-  const V3 dc_du = inv_se * (n - cn * d);
-  const double kCd_se = k * Cd * inv_se;
-  const V3 kCd_d = kCd_se * d;
-  const V3 rAu = (rho * A) * u;
-  M3 Fu;
-  for (int i = 0; i < 3; ++i) {
-    const double Gi = comp(G, i), hi = k * comp(h, i), di = comp(kCd_d, i);
-    Fu.m[i][0] = Gi * rAu.x + hi * dc_du.x - di * d.x;
-    Fu.m[i][1] = Gi * rAu.y + hi * dc_du.y - di * d.y;
-    Fu.m[i][2] = Gi * rAu.z + hi * dc_du.z - di * d.z;
-    Fu.m[i][i] += kCd_se;
-  }
+  const Vec3<T> dc_du = inv_se * (n - cn * d);
+  const T kCd_se = k * Cd * inv_se;
+  const Vec3<T> kCd_d = kCd_se * d, kh = k * h;
+  const Vec3<T> rAu = (rho * A) * u;
+  Vec3<T> Fu[3];
+  Fu[0] = G.x * rAu + kh.x * dc_du - kCd_d.x * d;
+  Fu[1] = G.y * rAu + kh.y * dc_du - kCd_d.y * d;
+  Fu[2] = G.z * rAu + kh.z * dc_du - kCd_d.z * d;
+  Fu[0].x += kCd_se, Fu[1].y += kCd_se, Fu[2].z += kCd_se;
   // w.r.t. cr: dk/dcr = q n^T and dn/dcr = (I - n n^T)/L with q = k/L = rho |u|^2/4, and
   // dG/dn = h d^T - Cl I; together dF/dcr = q [Cd d n^T + h (d - c n)^T - Cl I]
-  const double q = 0.25 * rho * s2;
-  const V3 qCd_d = (q * Cd) * d, qh = q * h, dp = d - cn * n;
-  M3 Fcr;
+  const T q = (0.25 * rho) * s2;
+  const Vec3<T> qCd_d = (q * Cd) * d, qh = q * h, dp = d - cn * n;
+  const T qCl = q * Cl;
+  Vec3<T> Fcr[3];
+  Fcr[0] = qCd_d.x * n + qh.x * dp;
+  Fcr[1] = qCd_d.y * n + qh.y * dp;
+  Fcr[2] = qCd_d.z * n + qh.z * dp;
+  Fcr[0].x -= qCl, Fcr[1].y -= qCl, Fcr[2].z -= qCl;
+
+  // J_nu pieces; row i of A S(x) is row_i(A) x x
+  Vec3<T> FuSr[3], SrFu[3], SrFuSr[3];
+  for (int i = 0; i < 3; ++i) FuSr[i] = cross(Fu[i], r);
+  skew_times(r, Fu, SrFu);
+  skew_times(r, FuSr, SrFuSr);
   for (int i = 0; i < 3; ++i) {
-    const double a1 = comp(qCd_d, i), a2 = comp(qh, i);
-    Fcr.m[i][0] = a1 * n.x + a2 * dp.x;
-    Fcr.m[i][1] = a1 * n.y + a2 * dp.y;
-    Fcr.m[i][2] = a1 * n.z + a2 * dp.z;
-    Fcr.m[i][i] -= q * Cl;
+    acc.Fu[i] = acc.Fu[i] + Fu[i];
+    acc.SrFu[i] = acc.SrFu[i] + SrFu[i];
+    acc.FuSr[i] = acc.FuSr[i] + FuSr[i];
+    acc.SrFuSr[i] = acc.SrFuSr[i] + SrFuSr[i];
   }
-  J->Fu = Fu;
-  J->Fcr = Fcr;
+  // vertex blocks of F: Da = dF/dcr S(c-b) + dF/dr/3, Db likewise, Dc = dF/dr - Da - Db
+  Vec3<T> D[3][3];  // D[vertex][row]
+  const Vec3<T> eA = c - b, eB = a - c;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3<T> fr = cross(w, Fu[i]);  // row i of dF/dr = -dF/du S(w)
+    const Vec3<T> fr3 = (1.0 / 3.0) * fr;
+    D[0][i] = cross(Fcr[i], eA) + fr3;
+    D[1][i] = cross(Fcr[i], eB) + fr3;
+    D[2][i] = fr - D[0][i] - D[1][i];
+  }
+  // vertex blocks of M: S(r) D - S(F)/3
+  Vec3<T> MB[3][3];
+  const Vec3<T> F3 = (1.0 / 3.0) * F;
+  for (int x = 0; x < 3; ++x) {
+    skew_times(r, D[x], MB[x]);
+    MB[x][0].y += F3.z, MB[x][0].z -= F3.y;
+    MB[x][1].x -= F3.z, MB[x][1].z += F3.x;
+    MB[x][2].x += F3.y, MB[x][2].y -= F3.x;
+  }
+  // accumulate into J_v[i][vertex][k]
+  for (int l = 0; l < nl; ++l)
+    for (int x = 0; x < 3; ++x) {
+      double* p = Jv + 3 * fi[l][x];
+      for (int i = 0; i < 3; ++i) {
+        p[i * rs] += Ln::get(D[x][i].x, l);
+        p[i * rs + 1] += Ln::get(D[x][i].y, l);
+        p[i * rs + 2] += Ln::get(D[x][i].z, l);
+        p[(3 + i) * rs] += Ln::get(MB[x][i].x, l);
+        p[(3 + i) * rs + 1] += Ln::get(MB[x][i].y, l);
+        p[(3 + i) * rs + 2] += Ln::get(MB[x][i].z, l);
+      }
+    }
 }
+
+inline bool nonzero_area(const double* verts, const int64_t* f) {
+  const V3 a = v3(verts + 3 * f[0]), b = v3(verts + 3 * f[1]), c = v3(verts + 3 * f[2]);
+  const V3 cr = cross(b - a, c - a);
+  return dot(cr, cr) > 0.0;
+}
+
+inline double lane_sum(double x) { return x; }
+inline double lane_sum(Pack2 x) { return x[0] + x[1]; }
+inline V3 lane_sum(Vec3<Pack2> a) { return {lane_sum(a.x), lane_sum(a.y), lane_sum(a.z)}; }
+inline V3 lane_sum(V3 a) { return a; }
 
 // Sum over faces, eqs. (10)-(11). When JAC the outputs are filled (no need to zero them):
 // Jnu[6*6], Jv[6*V*3] (index (i*V + vertex)*3 + k), Jcg[6*3].
@@ -133,66 +251,38 @@ AUV_INLINE void face_wrench(V3 a, V3 b, V3 c, V3 v, V3 w, V3 cg, double rho, con
 // Returns -1, or the index of the first face of zero area (such faces are skipped).
 template <bool JAC>
 inline int64_t hull_wrench(const double* verts, int64_t V, const int64_t* faces, int64_t Fn,
-                        const double* nu, const double* cg_p, double rho, const Curves& cv,
-                        double* wrench, double* Jnu, double* Jv, double* Jcg) {
+                           const double* nu, const double* cg_p, double rho, const Curves& cv,
+                           double* wrench, double* Jnu, double* Jv, double* Jcg) {
   const V3 v = v3(nu), w = v3(nu + 3), cg = v3(cg_p);
-  V3 Fs{0, 0, 0}, Ms{0, 0, 0};
-  FaceJac J;
+  const int64_t rs = 3 * V;  // stride between output rows i of J_v
+  Sums<Pack2> s2{};
+  Sums<double> s1{};
   int64_t bad = -1;
-  M3 SFu = zeros3(), SrFu = zeros3(), SFuSr = zeros3(), SrFuSr = zeros3();  // sums for J_nu
   if (JAC)
     for (int64_t i = 0; i < 18 * V; ++i) Jv[i] = 0.0;
-  for (int64_t f = 0; f < Fn; ++f) {
-    const int64_t ia = faces[3 * f], ib = faces[3 * f + 1], ic = faces[3 * f + 2];
-    const V3 a = v3(verts + 3 * ia), b = v3(verts + 3 * ib), c = v3(verts + 3 * ic);
-    const V3 cr0 = cross(b - a, c - a);
-    if (!(dot(cr0, cr0) > 0.0)) {
-      if (bad < 0) bad = f;
+  const Vec3<Pack2> v2 = splat3<Pack2>(v), w2 = splat3<Pack2>(w), cg2 = splat3<Pack2>(cg);
+  int64_t f = 0;
+  for (; f + 1 < Fn; f += 2) {
+    const int64_t* fi[2] = {faces + 3 * f, faces + 3 * f + 3};
+    if (nonzero_area(verts, fi[0]) && nonzero_area(verts, fi[1])) {
+      faces_kernel<Pack2, JAC>(verts, fi, v2, w2, cg2, rho, cv, s2, Jv, rs);
       continue;
     }
-    V3 F, M;
-    face_wrench<JAC>(a, b, c, v, w, cg, rho, cv, F, M, &J);
-    Fs = Fs + F;
-    Ms = Ms + M;
-    if (!JAC) continue;
-    const V3 r = (1.0 / 3.0) * (a + b + c) - cg;
-    // J_nu pieces: dF/du, S(r) dF/du, dF/du S(r), S(r) dF/du S(r)
-    M3 FuSr;
-    for (int i = 0; i < 3; ++i) set_row(FuSr, i, cross(row(J.Fu, i), r));
-    SFu = SFu + J.Fu;
-    SrFu = SrFu + mul_skew_left(r, J.Fu);
-    SFuSr = SFuSr + FuSr;
-    SrFuSr = SrFuSr + mul_skew_left(r, FuSr);
-    // vertex blocks of F: Da = dF/dcr S(c-b) + dF/dr/3, Db likewise, Dc = dF/dr - Da - Db
-    M3 Da, Db, Dc;
-    const V3 eA = c - b, eB = a - c;
-    for (int i = 0; i < 3; ++i) {
-      const V3 g = row(J.Fcr, i);
-      const V3 fr = cross(w, row(J.Fu, i));  // row i of dF/dr = -dF/du S(w)
-      const V3 fr3 = (1.0 / 3.0) * fr;
-      const V3 da = cross(g, eA) + fr3, db = cross(g, eB) + fr3;
-      set_row(Da, i, da);
-      set_row(Db, i, db);
-      set_row(Dc, i, fr - da - db);
+    for (int l = 0; l < 2; ++l) {  // a pair with a degenerate face goes one face at a time
+      if (nonzero_area(verts, fi[l]))
+        faces_kernel<double, JAC>(verts, fi + l, v, w, cg, rho, cv, s1, Jv, rs);
+      else if (bad < 0)
+        bad = f + l;
     }
-    // vertex blocks of M: S(r) D - S(F)/3
-    const M3 SF3 = (1.0 / 3.0) * skew(F);
-    const M3 MA = mul_skew_left(r, Da), MB = mul_skew_left(r, Db), MC = mul_skew_left(r, Dc);
-    // accumulate into J_v[i][vertex][k]
-    double* pa = Jv + 3 * ia;
-    double* pb = Jv + 3 * ib;
-    double* pc = Jv + 3 * ic;
-    const int64_t rs = 3 * V;  // stride between output rows i
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) {
-        pa[i * rs + j] += Da.m[i][j];
-        pb[i * rs + j] += Db.m[i][j];
-        pc[i * rs + j] += Dc.m[i][j];
-        pa[(3 + i) * rs + j] += MA.m[i][j] - SF3.m[i][j];
-        pb[(3 + i) * rs + j] += MB.m[i][j] - SF3.m[i][j];
-        pc[(3 + i) * rs + j] += MC.m[i][j] - SF3.m[i][j];
-      }
   }
+  if (f < Fn) {
+    const int64_t* fi[1] = {faces + 3 * f};
+    if (nonzero_area(verts, fi[0]))
+      faces_kernel<double, JAC>(verts, fi, v, w, cg, rho, cv, s1, Jv, rs);
+    else if (bad < 0)
+      bad = f;
+  }
+  const V3 Fs = lane_sum(s2.F) + s1.F, Ms = lane_sum(s2.M) + s1.M;
   wrench[0] = Fs.x;
   wrench[1] = Fs.y;
   wrench[2] = Fs.z;
@@ -200,20 +290,32 @@ inline int64_t hull_wrench(const double* verts, int64_t V, const int64_t* faces,
   wrench[4] = Ms.y;
   wrench[5] = Ms.z;
   if (!JAC) return bad;
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < 3; ++i) {
+    const V3 Fu = lane_sum(s2.Fu[i]) + s1.Fu[i], SrFu = lane_sum(s2.SrFu[i]) + s1.SrFu[i];
+    const V3 FuSr = lane_sum(s2.FuSr[i]) + s1.FuSr[i];
+    const V3 SrFuSr = lane_sum(s2.SrFuSr[i]) + s1.SrFuSr[i];
+    const double r0[3] = {-Fu.x, -Fu.y, -Fu.z}, r1[3] = {FuSr.x, FuSr.y, FuSr.z};
+    const double r2[3] = {-SrFu.x, -SrFu.y, -SrFu.z}, r3[3] = {SrFuSr.x, SrFuSr.y, SrFuSr.z};
     for (int j = 0; j < 3; ++j) {
-      Jnu[i * 6 + j] = -SFu.m[i][j];         // dF/dv
-      Jnu[i * 6 + 3 + j] = SFuSr.m[i][j];    // dF/dw
-      Jnu[(i + 3) * 6 + j] = -SrFu.m[i][j];  // dM/dv
-      Jnu[(i + 3) * 6 + 3 + j] = SrFuSr.m[i][j];  // dM/dw
+      Jnu[i * 6 + j] = r0[j];               // dF/dv = -dF/du
+      Jnu[i * 6 + 3 + j] = r1[j];           // dF/dw = dF/du S(r)
+      Jnu[(i + 3) * 6 + j] = r2[j];         // dM/dv = -S(r) dF/du
+      Jnu[(i + 3) * 6 + 3 + j] = r3[j];     // dM/dw = S(r) dF/du S(r)
     }
+  }
   // dr/dcg = -I and translation invariance give J_cg = -sum over vertices of J_v
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 3; ++j) {
-      double t = 0.0;
-      for (int64_t p = 0; p < V; ++p) t += Jv[(i * V + p) * 3 + j];
-      Jcg[i * 3 + j] = -t;
+  for (int i = 0; i < 6; ++i) {
+    double t0 = 0.0, t1 = 0.0, t2 = 0.0;
+    const double* p = Jv + i * rs;
+    for (int64_t q = 0; q < V; ++q) {
+      t0 += p[3 * q];
+      t1 += p[3 * q + 1];
+      t2 += p[3 * q + 2];
     }
+    Jcg[i * 3] = -t0;
+    Jcg[i * 3 + 1] = -t1;
+    Jcg[i * 3 + 2] = -t2;
+  }
   return bad;
 }
 
