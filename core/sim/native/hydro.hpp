@@ -31,7 +31,16 @@ struct Curves {
   double cl[4];
   double v_eps;  // eps of the |v_rel| guard (m/s)
   double clamp;  // delta of the n.d clamp
+  double pd[4], pl[4];  // the same cubics in powers of t: B(t) = p0 + p1 t + p2 t^2 + p3 t^3
 };
+
+// Bernstein coefficients b -> power coefficients p of the same cubic.
+inline void bernstein_to_power(const double b[4], double p[4]) {
+  p[0] = b[0];
+  p[1] = 3.0 * (b[1] - b[0]);
+  p[2] = 3.0 * (b[0] - 2.0 * b[1] + b[2]);
+  p[3] = b[3] - b[0] + 3.0 * (b[1] - b[2]);
+}
 constexpr int kCurvesLen = 10;
 
 inline Curves curves_from(const double* p) {
@@ -42,14 +51,15 @@ inline Curves curves_from(const double* p) {
   }
   c.v_eps = p[8];
   c.clamp = p[9];
+  bernstein_to_power(c.cd, c.pd);
+  bernstein_to_power(c.cl, c.pl);
   return c;
 }
 
-// B(t) = sum_k b_k C(3,k) t^k (1-t)^(3-k) and dB/dt.
-inline void bernstein3(const double b[4], double t, double& val, double& der) {
-  const double s = 1.0 - t;
-  val = b[0] * s * s * s + 3.0 * b[1] * t * s * s + 3.0 * b[2] * t * t * s + b[3] * t * t * t;
-  der = 3.0 * ((b[1] - b[0]) * s * s + 2.0 * (b[2] - b[1]) * t * s + (b[3] - b[2]) * t * t);
+// B(t) = sum_k b_k C(3,k) t^k (1-t)^(3-k) = p0 + p1 t + p2 t^2 + p3 t^3 and dB/dt (Horner).
+inline void cubic(const double p[4], double t, double& val, double& der) {
+  val = p[0] + t * (p[1] + t * (p[2] + t * p[3]));
+  der = p[1] + t * (2.0 * p[2] + t * (3.0 * p[3]));
 }
 
 // Faces go through the kernel two at a time: T is a pack of two doubles, one lane per face
@@ -96,8 +106,8 @@ inline Angle angle_terms(double ct, const Curves& cv) {
   Angle g;
   g.ph = -(2.0 / kPi) * std::asin(ct);
   double Cd_t;
-  bernstein3(cv.cd, std::fabs(g.ph), g.Cd, Cd_t);
-  bernstein3(cv.cl, g.ph, g.Cl, g.Cl_ph);
+  cubic(cv.pd, std::fabs(g.ph), g.Cd, Cd_t);
+  cubic(cv.pl, g.ph, g.Cl, g.Cl_ph);
   // d Cd/d ph = sign(ph) Bd'(|ph|)   (Bd'(0) = 0 for the presets, so no kink at 0)
   g.Cd_ph = (g.ph > 0 ? 1.0 : (g.ph < 0 ? -1.0 : 0.0)) * Cd_t;
   // d ph / d c = -(2/pi)(1-delta)/sqrt(1-ct^2)
