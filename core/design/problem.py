@@ -59,7 +59,7 @@ OPTIMISATION_MESH = Resolution(points_per_ring=12, nose_rings=6, hull_rings=2, t
 
 def metacentric_bg(v: Vehicle) -> Tensor:
     """BG = z_CG − z_CB (m, z down): > 0 when the CG is below the CB."""
-    return v.cg[2] - v.cb[2]
+    return v.cg[..., 2] - v.cb[..., 2]
 
 
 def objective(s: Sortie) -> Tensor:
@@ -174,51 +174,78 @@ class TopologyProblem:
         return assemble(self.topology, theta, depth_m=t.depth_m, catalog=self.catalog, rho=t.constants.rho,
                         template=self.template)
 
-    def outputs(self, theta_vec: Tensor) -> Outputs:
-        """The model at θ given as one float64 vector in layout order."""
+    def _model(self, theta_vec: Tensor) -> tuple:
+        """Vehicle, unit wrench and both trims at θ [..., n] (a leading batch of copies allowed)."""
         t, c = self.task, self.task.constants
-        theta = {n: theta_vec[i] for i, n in enumerate(self.names)}
+        theta = {n: theta_vec[..., i] for i, n in enumerate(self.names)}
         v = self.vehicle(theta)
         w1 = unit_surge_wrench(v.vertices, v.faces, v.cg, c.rho, t.curves)
         vt, vs = theta["op.v_transit"], theta["op.v_survey"]
-        th_t, th_s = theta_vec[self.rows_transit], theta_vec[self.rows_survey]
+        th_t, th_s = theta_vec[..., self.rows_transit], theta_vec[..., self.rows_survey]
         common = (w1, v.mass, v.volume, v.cg, v.cb, v.thruster_pos, v.thruster_dir, v.length, c.rho, t.g)
-        res_t = trim_residual(vt, th_t, *common)
-        res_s = trim_residual(vs, th_s, *common)
-        s = sortie(v.battery_energy_wh, vt, vs, th_t, th_s, v.thruster_dir[:, 0], self.disk_areas, c)
-        return Outputs(v, s, objective(s), res_t, res_s, w1, th_t, th_s)
+        return v, w1, vt, vs, th_t, th_s, trim_residual(vt, th_t, *common), trim_residual(vs, th_s, *common)
+
+    def _mission(self, energy_wh: Tensor, vt: Tensor, vs: Tensor, th_t: Tensor, th_s: Tensor,
+                 axial: Tensor) -> tuple[Sortie, Tensor]:
+        s = sortie(energy_wh, vt, vs, th_t, th_s, axial, self.disk_areas, self.task.constants)
+        return s, objective(s)
+
+    def outputs(self, theta_vec: Tensor) -> Outputs:
+        """The model at θ given as one float64 vector in layout order."""
+        v, w1, vt, vs, th_t, th_s, res_t, res_s = self._model(theta_vec)
+        s, obj = self._mission(v.battery_energy_wh, vt, vs, th_t, th_s, v.thruster_dir[:, 0])
+        return Outputs(v, s, obj, res_t, res_s, w1, th_t, th_s)
+
+    def _rows(self, obj: Tensor, t_survey: Tensor, v: Vehicle, res_t: Tensor, res_s: Tensor) -> Tensor:
+        t = self.task
+        ineq = torch.cat([
+            (-t_survey / 3600.0)[..., None],
+            ((v.mass - t.mass_limit_kg) / t.mass_limit_kg)[..., None],
+            (BG_MIN_FRACTION * v.max_diameter - metacentric_bg(v))[..., None],
+            v.fit,
+        ], dim=-1)
+        return torch.cat([(obj / OBJECTIVE_SCALE)[..., None], res_t[..., list(self.equations)],
+                          res_s[..., list(self.survey_equations)], ineq], dim=-1)
 
     def scaled(self, o: Outputs) -> Tensor:
         """[objective, equalities..., inequalities...] as NLopt sees them."""
-        t = self.task
-        ineq = torch.cat([
-            (-o.sortie.t_survey / 3600.0).reshape(1),
-            ((o.vehicle.mass - t.mass_limit_kg) / t.mass_limit_kg).reshape(1),
-            (BG_MIN_FRACTION * o.vehicle.max_diameter - metacentric_bg(o.vehicle)).reshape(1),
-            o.vehicle.fit.reshape(-1),
-        ])
-        return torch.cat([(o.objective / OBJECTIVE_SCALE).reshape(1), o.trim_transit[list(self.equations)],
-                          o.trim_survey[list(self.survey_equations)], ineq])
+        return self._rows(o.objective, o.sortie.t_survey, o.vehicle, o.trim_transit, o.trim_survey)
+
+    def jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Rows y(x) (objective, equalities, inequalities; `scaled`) and dy/dx [rows, n] from ONE
+        reverse pass: the model runs on R = rows identical copies of x, and the sum of the
+        diagonal y_i(copy i) is differentiated, so copy i's gradient is row i.
+
+        The mission model (a small graph) is differentiated on its own and spliced in as
+        its value plus its linearisation in the batched inputs (same value, same gradient)."""
+        R, n = 1 + self.n_eq + self.n_ineq, x.size
+        xb = torch.tensor(x, dtype=DTYPE).expand(R, n).clone().requires_grad_(True)
+        v, _, vt, vs, th_t, th_s, res_t, res_s = self._model(torch.from_numpy(self.lower) + xb * torch.from_numpy(self.span))
+        inputs = [v.battery_energy_wh, vt, vs, th_t, th_s, v.thruster_dir[..., 0]]
+        leaves = [u[0].detach().requires_grad_(True) for u in inputs]
+        s, obj = self._mission(*leaves)
+        spliced = []
+        for k, out in enumerate((obj, s.t_survey)):
+            grads = torch.autograd.grad(out, leaves, retain_graph=k == 0, allow_unused=True)
+            lin = sum((g * (u - u.detach())).reshape(R, -1).sum(-1) for g, u in zip(grads, inputs) if g is not None)
+            spliced.append(out.detach() + lin)
+        y = self._rows(spliced[0], spliced[1], v, res_t, res_s)
+        yv = y[0].detach().numpy().copy()
+        if not np.all(np.isfinite(yv)):
+            return yv, np.full((R, n), np.nan)
+        (g,) = torch.autograd.grad(y.diagonal().sum(), xb)
+        return yv, g.numpy()
 
     def evaluate(self, x: np.ndarray, need_grad: bool) -> Evaluation:
-        """One forward (and, if asked, one reverse pass per output row) at x."""
-        xt = torch.tensor(x, dtype=DTYPE, requires_grad=need_grad)
-        lower = torch.from_numpy(self.lower)
-        span = torch.from_numpy(self.span)
-        with torch.set_grad_enabled(need_grad):
-            y = self.scaled(self.outputs(lower + xt * span))
-        yv = y.detach().numpy()
-        f, eq, ineq = float(yv[0]), yv[1:1 + self.n_eq].copy(), yv[1 + self.n_eq:].copy()
-        if not need_grad:
-            return Evaluation(f, eq, ineq)
-        if not np.all(np.isfinite(yv)):
-            nan = np.full((y.numel(), x.size), np.nan)
-            return Evaluation(f, eq, ineq, nan[0], nan[1:1 + self.n_eq], nan[1 + self.n_eq:])
-        jac = np.empty((y.numel(), x.size))
-        for i in range(y.numel()):
-            (g,) = torch.autograd.grad(y[i], xt, retain_graph=i + 1 < y.numel(), allow_unused=True)
-            jac[i] = 0.0 if g is None else g.numpy()
-        return Evaluation(f, eq, ineq, jac[0], jac[1:1 + self.n_eq], jac[1 + self.n_eq:])
+        """One forward at x; with need_grad, the full Jacobian from one reverse pass (`jacobian`)."""
+        if need_grad:
+            yv, jac = self.jacobian(np.asarray(x, dtype=float))
+            m = 1 + self.n_eq
+            return Evaluation(float(yv[0]), yv[1:m], yv[m:], jac[0], jac[1:m], jac[m:])
+        with torch.no_grad():
+            y = self.scaled(self.outputs(torch.from_numpy(self.lower + np.asarray(x, dtype=float) * self.span)))
+        yv = y.numpy()
+        return Evaluation(float(yv[0]), yv[1:1 + self.n_eq].copy(), yv[1 + self.n_eq:].copy())
 
     # ---- reports -------------------------------------------------------------
     def evaluate_theta(self, theta: dict[str, float]) -> Outputs:

@@ -59,33 +59,36 @@ def unit_cage_corners() -> np.ndarray:
     return c
 
 
+_CAGE_SIGNS = torch.as_tensor(unit_cage_corners()[:, 1:], dtype=DTYPE)  # [8, 2] ±1 of (y, z)
+_CAGE_BACK = torch.as_tensor(-unit_cage_corners()[:, 0], dtype=DTYPE)  # [8] 1 for the back corners
+
+
 def segment_corners(x_front: Scalar, length: Scalar, r_front: Scalar, r_back: Scalar) -> torch.Tensor:
-    """Deformed cage corners [8, 3] of one element (torch, differentiable)."""
+    """Deformed cage corners [..., 8, 3] of one element (torch, differentiable)."""
     xf, L, rf, rb = (torch.as_tensor(v, dtype=DTYPE) for v in (x_front, length, r_front, r_back))
-    rows = []
-    for iu in (0, 1):
-        x = xf - iu * L
-        r = rb if iu else rf
-        for iy in (0, 1):
-            for iz in (0, 1):
-                rows.append(torch.stack([x, (2 * iy - 1) * r, (2 * iz - 1) * r]))
-    return torch.stack(rows)
+    back = _CAGE_BACK
+    x = xf[..., None] - back * L[..., None]
+    r = rf[..., None] + back * (rb - rf)[..., None]
+    return torch.cat([x[..., None], r[..., None] * _CAGE_SIGNS], dim=-1)
 
 
 def theta_value(theta: Theta, name: str, *, positive: bool = False) -> torch.Tensor:
     """θ[name] as a float64 tensor (keeps autograd); missing, non-finite or (if
-    `positive`) non-positive values raise InputError naming the entry."""
+    `positive`) non-positive values raise InputError naming the entry.
+
+    A value is a scalar, or a 1-D batch of R copies (core.design.problem uses R
+    identical copies to get R gradient rows from one reverse pass)."""
     if name not in theta:
         raise InputError(name, "missing from θ")
     v = theta[name]
     t = v.to(DTYPE) if isinstance(v, torch.Tensor) else torch.as_tensor(float(v), dtype=DTYPE)
-    if t.ndim != 0:
+    if t.ndim > 1:
         raise InputError(name, f"must be a scalar, got shape {tuple(t.shape)}")
-    f = float(t.detach())
-    if not math.isfinite(f):
-        raise InputError(name, f"must be finite, got {f}")
-    if positive and f <= 0.0:
-        raise InputError(name, f"must be > 0 (allowed range (0, inf) m), got {f:g}")
+    d = t.detach()
+    if not bool(torch.isfinite(d).all()):
+        raise InputError(name, f"must be finite, got {d.flatten()[0].item()}")
+    if positive and not bool((d > 0.0).all()):
+        raise InputError(name, f"must be > 0 (allowed range (0, inf) m), got {d.min().item():g}")
     return t
 
 
@@ -121,13 +124,13 @@ def element_fronts(lengths: list[torch.Tensor]) -> list[torch.Tensor]:
 
 
 def cage_corners(topology: HullTopology, theta: Theta) -> torch.Tensor:
-    """All cage corners [S, 8, 3] as functions of θ."""
+    """All cage corners [..., S, 8, 3] as functions of θ."""
     _check_chain(topology)
     lengths = element_lengths(topology, theta)
     fronts = element_fronts(lengths)
     ends = element_end_radii(topology, theta)
     return torch.stack(
-        [segment_corners(xf, L, rf, rb) for xf, L, (rf, rb) in zip(fronts, lengths, ends)]
+        [segment_corners(xf, L, rf, rb) for xf, L, (rf, rb) in zip(fronts, lengths, ends)], dim=-3
     )
 
 
@@ -162,10 +165,10 @@ class HullTemplate:
         return len(self.topology.segments)
 
     def vertices(self, corners: torch.Tensor) -> torch.Tensor:
-        return self.weights @ corners.reshape(-1, 3)
+        return self.weights @ corners.reshape(*corners.shape[:-3], -1, 3)
 
     def axis_points(self, corners: torch.Tensor) -> torch.Tensor:
-        return self.axis_weights @ corners.reshape(-1, 3)
+        return self.axis_weights @ corners.reshape(*corners.shape[:-3], -1, 3)
 
     def closed_faces(self, first: int, last: int) -> np.ndarray:
         """Faces of elements first..last closed by planar discs at their ends, indexing

@@ -17,7 +17,9 @@ M_A = diag(k1 m_f, k2 m_f, k2 m_f, 0, k' I_f, k' I_f),
 m_f = 4/3 π ρ a b², I_f = 4/15 π ρ a b² (a² + b²).
 
 All functions take torch tensors or float64 NumPy arrays and return float64
-torch tensors (differentiable).
+torch tensors (differentiable). Leading batch dimensions broadcast: the
+optimiser evaluates R identical copies at once to get R gradient rows from one
+reverse pass (core.design.problem).
 """
 from __future__ import annotations
 
@@ -44,105 +46,121 @@ def _faces(faces) -> torch.Tensor:
 
 @dataclass(frozen=True)
 class Moments:
-    """Moments about the origin of a mass (or volume, or area) distribution."""
+    """Moments about the origin of a mass (or volume, or area) distribution.
 
-    m: torch.Tensor  # ()
-    first: torch.Tensor  # [3]  ∫ x dm
-    second: torch.Tensor  # [3, 3]  ∫ x xᵀ dm
+    Leading batch dimensions are allowed: m [...], first [..., 3], second [..., 3, 3]."""
+
+    m: torch.Tensor  # [...]
+    first: torch.Tensor  # [..., 3]  ∫ x dm
+    second: torch.Tensor  # [..., 3, 3]  ∫ x xᵀ dm
 
     def __add__(self, other: "Moments") -> "Moments":
         return Moments(self.m + other.m, self.first + other.first, self.second + other.second)
 
     def scaled(self, k: ArrayLike) -> "Moments":
         k = _t(k)
-        return Moments(k * self.m, k * self.first, k * self.second)
+        return Moments(k * self.m, k[..., None] * self.first, k[..., None, None] * self.second)
 
     @property
     def centroid(self) -> torch.Tensor:
-        return self.first / self.m
+        return self.first / self.m[..., None]
 
     def inertia(self, about: torch.Tensor | None = None) -> torch.Tensor:
         """Inertia tensor about `about` (default: the centroid): I = tr(S) 1 − S,
         S = ∫ (x − c)(x − c)ᵀ dm (parallel-axis theorem)."""
         c = self.centroid if about is None else _t(about)
-        S = (
-            self.second
-            - torch.outer(self.first, c)
-            - torch.outer(c, self.first)
-            + self.m * torch.outer(c, c)
-        )
-        return torch.trace(S) * torch.eye(3, dtype=DTYPE) - S
+        fc = self.first[..., :, None] * c[..., None, :]
+        S = self.second - fc - fc.transpose(-1, -2) + self.m[..., None, None] * (c[..., :, None] * c[..., None, :])
+        tr = S.diagonal(dim1=-2, dim2=-1).sum(-1)
+        return tr[..., None, None] * torch.eye(3, dtype=DTYPE) - S
 
     @staticmethod
     def zero() -> "Moments":
         return Moments(torch.zeros((), dtype=DTYPE), torch.zeros(3, dtype=DTYPE), torch.zeros(3, 3, dtype=DTYPE))
 
+    @staticmethod
+    def sum(items: "list[Moments]") -> "Moments":
+        """Σ of several distributions in three tensor ops (shapes broadcast)."""
+        if not items:
+            return Moments.zero()
+        ms = torch.broadcast_tensors(*[i.m for i in items])
+        fs = torch.broadcast_tensors(*[i.first for i in items])
+        ss = torch.broadcast_tensors(*[i.second for i in items])
+        return Moments(torch.stack(ms).sum(0), torch.stack(fs).sum(0), torch.stack(ss).sum(0))
+
+
+def _corners(v: torch.Tensor, f: torch.Tensor) -> torch.Tensor:
+    """[..., F, 3 (corner), 3 (xyz)] of the triangles f [F, 3] of vertices v [..., V, 3]."""
+    return v[..., f, :]
+
+
+def _second_moment(weights: torch.Tensor, tri: torch.Tensor, divisor: float) -> torch.Tensor:
+    """Σ_faces w (Σ_k v_k v_kᵀ + s sᵀ) / divisor, s = Σ_k v_k (tri [..., F, 3, 3])."""
+    pts = torch.cat([tri, tri.sum(-2, keepdim=True)], dim=-2)  # a, b, c, s
+    return torch.einsum("...f,...fki,...fkj->...ij", weights, pts, pts) / divisor
+
 
 def solid_moments(vertices: ArrayLike, faces) -> Moments:
     """Volume moments of a closed, outward-wound mesh (divergence theorem)."""
-    v = _t(vertices)
-    f = _faces(faces)
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    vol = torch.einsum("ij,ij->i", a, torch.cross(b, c, dim=1)) / 6.0  # signed tetrahedra
-    s = a + b + c
-    first = (vol[:, None] * s).sum(0) / 4.0
-    vv = torch.einsum("ni,nj->nij", a, a) + torch.einsum("ni,nj->nij", b, b) + torch.einsum("ni,nj->nij", c, c)
-    second = (vol[:, None, None] * (vv + torch.einsum("ni,nj->nij", s, s))).sum(0) / 20.0
-    return Moments(vol.sum(), first, second)
+    tri = _corners(_t(vertices), _faces(faces))
+    a, b, c = tri.unbind(-2)
+    vol = (a * torch.linalg.cross(b, c, dim=-1)).sum(-1) / 6.0  # signed tetrahedra
+    first = torch.einsum("...f,...fi->...i", vol, tri.sum(-2)) / 4.0
+    return Moments(vol.sum(-1), first, _second_moment(vol, tri, 20.0))
 
 
 def triangle_areas(vertices: ArrayLike, faces) -> torch.Tensor:
-    v = _t(vertices)
-    f = _faces(faces)
-    n = torch.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]], dim=1)
-    return 0.5 * torch.linalg.vector_norm(n, dim=1)
+    tri = _corners(_t(vertices), _faces(faces))
+    return _areas(tri)
+
+
+def _areas(tri: torch.Tensor) -> torch.Tensor:
+    a, b, c = tri.unbind(-2)
+    return 0.5 * torch.linalg.vector_norm(torch.linalg.cross(b - a, c - a, dim=-1), dim=-1)
 
 
 def surface_moments(vertices: ArrayLike, faces) -> Moments:
     """Area moments of a triangle surface (a thin shell of unit areal density)."""
-    v = _t(vertices)
-    f = _faces(faces)
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    area = triangle_areas(v, f)
-    s = a + b + c
-    vv = torch.einsum("ni,nj->nij", a, a) + torch.einsum("ni,nj->nij", b, b) + torch.einsum("ni,nj->nij", c, c)
-    second = (area[:, None, None] * (vv + torch.einsum("ni,nj->nij", s, s))).sum(0) / 12.0
-    return Moments(area.sum(), (area[:, None] * s).sum(0) / 3.0, second)
+    tri = _corners(_t(vertices), _faces(faces))
+    area = _areas(tri)
+    first = torch.einsum("...f,...fi->...i", area, tri.sum(-2)) / 3.0
+    return Moments(area.sum(-1), first, _second_moment(area, tri, 12.0))
 
 
 def _central(mass: torch.Tensor, centre: torch.Tensor, diag: list[torch.Tensor]) -> Moments:
     centre = _t(centre)
-    S = torch.diag(torch.stack([torch.as_tensor(d, dtype=DTYPE) * torch.ones((), dtype=DTYPE) for d in diag]))
-    return Moments(mass, mass * centre, S + mass * torch.outer(centre, centre))
+    d = torch.stack(torch.broadcast_tensors(*[_t(x) for x in diag]), dim=-1)
+    S = torch.diag_embed(d) + mass[..., None, None] * (centre[..., :, None] * centre[..., None, :])
+    return Moments(torch.broadcast_to(mass, centre.shape[:-1]), mass[..., None] * centre, S)
 
 
 def solid_cylinder_moments(mass: ArrayLike, centre: ArrayLike, radius: ArrayLike, length: ArrayLike) -> Moments:
     """Solid cylinder along x: central ∫x² = m l²/12, ∫y² = ∫z² = m r²/4."""
     m, r, L = _t(mass), _t(radius), _t(length)
-    return _central(m, centre, [m * L**2 / 12.0, m * r**2 / 4.0, m * r**2 / 4.0])
+    rr = m * r**2 / 4.0
+    return _central(m, centre, [m * L**2 / 12.0, rr, rr])
 
 
 def thin_disc_moments(mass: ArrayLike, centre: ArrayLike, radius: ArrayLike) -> Moments:
     """Thin disc in the y–z plane: central ∫y² = ∫z² = m r²/4."""
     m, r = _t(mass), _t(radius)
-    return _central(m, centre, [torch.zeros((), dtype=DTYPE), m * r**2 / 4.0, m * r**2 / 4.0])
+    rr = m * r**2 / 4.0
+    return _central(m, centre, [torch.zeros_like(rr), rr, rr])
 
 
 def point_moments(mass: ArrayLike, position: ArrayLike) -> Moments:
     m = _t(mass)
-    return _central(m, position, [torch.zeros((), dtype=DTYPE)] * 3)
+    z = torch.zeros((), dtype=DTYPE)
+    return _central(m, position, [z, z, z])
 
 
 # ---- added mass -------------------------------------------------------------
 
 def _series_A(e2: torch.Tensor, offset: int, terms: int = 40) -> torch.Tensor:
-    """Σ_k e^{2k} / (2k + offset)."""
-    out = torch.zeros_like(e2)
-    p = torch.ones_like(e2)
-    for k in range(terms):
-        out = out + p / (2 * k + offset)
-        p = p * e2
-    return out
+    """Σ_k e^{2k} / (2k + offset), k = 0..terms−1 (the k = 0 term kept apart: its power has no
+    finite derivative at e² = 0)."""
+    k = torch.arange(1, terms, dtype=DTYPE)
+    return 1.0 / offset + (e2[..., None] ** k / (2 * k + offset)).sum(-1)
 
 
 def lamb_k_factors(eccentricity: ArrayLike) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -181,7 +199,7 @@ def spheroid_added_mass(length: ArrayLike, diameter: ArrayLike, rho: float = 102
 
     A body no longer than it is wide (L ≤ D) takes the sphere's factors (e = 0)."""
     L, D = _t(length), _t(diameter)
-    if float(L.detach()) <= 0 or float(D.detach()) <= 0:
+    if not bool(torch.all(L.detach() > 0)) or not bool(torch.all(D.detach() > 0)):
         raise InputError("length/diameter", "must be > 0 m")
     a, b = 0.5 * L, 0.5 * D
     e2 = torch.clamp(1.0 - (b / a) ** 2, min=0.0)
@@ -189,5 +207,5 @@ def spheroid_added_mass(length: ArrayLike, diameter: ArrayLike, rho: float = 102
     k1, k2, kp = lamb_k_factors(e)
     m_f = 4.0 / 3.0 * math.pi * rho * a * b**2
     I_f = 4.0 / 15.0 * math.pi * rho * a * b**2 * (a**2 + b**2)
-    zero = torch.zeros((), dtype=DTYPE)
-    return torch.diag(torch.stack([k1 * m_f, k2 * m_f, k2 * m_f, zero, kp * I_f, kp * I_f]))
+    zero = torch.zeros_like(m_f)
+    return torch.diag_embed(torch.stack([k1 * m_f, k2 * m_f, k2 * m_f, zero, kp * I_f, kp * I_f], dim=-1))

@@ -16,7 +16,9 @@
   segment's smaller inner diameter; thrusters are point masses that also
   displace their volume.
 
-Everything is float64 torch, differentiable in θ.
+Everything is float64 torch, differentiable in θ. θ entries may be scalars or 1-D
+batches of R identical copies; every tensor of the Vehicle then has a leading
+batch dimension R (one reverse pass then gives R gradient rows).
 """
 from __future__ import annotations
 
@@ -130,24 +132,27 @@ def assemble(
     corners = cage_corners(topo, theta)
     verts = template.vertices(corners)
     axis = template.axis_points(corners)
-    stacked = torch.cat([verts, axis])
+    stacked = torch.cat([verts, axis], dim=-2)
     lengths = element_lengths(topo, theta)
     fronts = element_fronts(lengths)
     ends = element_end_radii(topo, theta)
     radii = interface_radii(topo, theta)
-    total_length = torch.stack(lengths).sum()
-    max_diameter = 2.0 * torch.stack(radii).max()
+    total_length = torch.stack(lengths, -1).sum(-1)
+    max_diameter = 2.0 * torch.stack(radii, -1).amax(-1)
+    batch = total_length.shape  # () or (R,): R identical copies (see core.design.problem)
+    zero = torch.zeros(batch, dtype=DTYPE)
+    one = torch.ones(batch, dtype=DTYPE)
 
     faces_of = [template.faces[template.face_element == s] for s in range(S)]
     surf = [surface_moments(verts, faces_of[s]) for s in range(S)]
 
     # --- pressure hull: walls, end caps, displaced volume -----------------------
-    parts: dict[str, Moments] = {k: Moments.zero() for k in ("shell", "end_caps", "fairings", "batteries", "bay", "thrusters")}
-    displaced = Moments.zero()
+    parts: dict[str, list[Moments]] = {k: [] for k in ("shell", "end_caps", "fairings", "batteries", "bay", "thrusters")}
+    displaced: list[Moments] = []
     t_wall: dict[int, torch.Tensor] = {}
     r_inner_min: dict[int, torch.Tensor] = {}
-    cap_front = {s: torch.zeros((), dtype=DTYPE) for s in range(S)}
-    cap_back = {s: torch.zeros((), dtype=DTYPE) for s in range(S)}
+    cap_front = {s: zero for s in range(S)}
+    cap_back = {s: zero for s in range(S)}
     placements: list[Placement] = []
     fit: list[torch.Tensor] = []
     fit_names: list[str] = []
@@ -158,11 +163,11 @@ def assemble(
         t = wall_thickness(depth_m, torch.maximum(rf, rb), material, rho)
         t_wall[s] = t
         r_inner_min[s] = torch.minimum(rf, rb) - t
-        parts["shell"] = parts["shell"] + surf[s].scaled(material.density_kg_m3 * t)
+        parts["shell"].append(surf[s].scaled(material.density_kg_m3 * t))
         fit.append(t - 0.5 * torch.minimum(rf, rb))  # thin-wall validity: t ≤ r/2
         fit_names.append(f"seg{topo.segments[s].node_id}.wall")
     for first, last in pressure_hull_groups(kinds):
-        displaced = displaced + solid_moments(stacked, template.closed_faces(first, last))
+        displaced.append(solid_moments(stacked, template.closed_faces(first, last)))
         for s, x_face, r_out, sign in (
             (first, fronts[first], ends[first][0], -1.0),
             (last, fronts[last] - lengths[last], ends[last][1], +1.0),
@@ -170,8 +175,8 @@ def assemble(
             a = r_out - t_wall[s]
             tc = end_cap_thickness(depth_m, a, material, rho)
             m = material.density_kg_m3 * math.pi * a**2 * tc
-            centre = torch.stack([x_face + sign * 0.5 * tc, torch.zeros((), dtype=DTYPE), torch.zeros((), dtype=DTYPE)])
-            parts["end_caps"] = parts["end_caps"] + thin_disc_moments(m, centre, a)
+            centre = torch.stack([x_face + sign * 0.5 * tc, zero, zero], dim=-1)
+            parts["end_caps"].append(thin_disc_moments(m, centre, a))
             placements.append(Placement("end_cap", topo.segments[s].node_id, centre, a, tc))
             if sign < 0:
                 cap_front[s] = tc
@@ -182,12 +187,12 @@ def assemble(
     for s in range(S):
         if kinds[s] == "hull":
             continue
-        parts["fairings"] = parts["fairings"] + surf[s].scaled(fairing.density_kg_m3 * fairing.thickness_m)
-        displaced = displaced + surf[s].scaled(fairing.thickness_m)
+        parts["fairings"].append(surf[s].scaled(fairing.density_kg_m3 * fairing.thickness_m))
+        displaced.append(surf[s].scaled(fairing.thickness_m))
 
     # --- batteries and bay, packed per docs/internals.md -------------------------
-    battery_mass = torch.zeros((), dtype=DTYPE)
-    energy_wh = torch.zeros((), dtype=DTYPE)
+    battery_mass = zero
+    energy_wh = zero
     # canonical order (docs/internals.md): the segment's bay first, then its batteries as listed
     contents: dict[int, list] = {topo.bay.segment: [("bay", topo.bay)]}
     for b in topo.batteries:
@@ -209,35 +214,33 @@ def assemble(
                 pos = theta_value(theta, f"bat{spec.node_id}.pos")
             else:
                 bay = catalog.bay(spec.model)
-                l = torch.as_tensor(bay.length_m, dtype=DTYPE)
-                r = torch.as_tensor(0.5 * bay.diameter_m, dtype=DTYPE)
-                m = torch.as_tensor(bay.mass_kg, dtype=DTYPE)
+                l = torch.full(batch, bay.length_m, dtype=DTYPE)
+                r = torch.full(batch, 0.5 * bay.diameter_m, dtype=DTYPE)
+                m = torch.full(batch, bay.mass_kg, dtype=DTYPE)
                 pos = theta_value(theta, f"bay{spec.node_id}.pos")
                 fit.append(2.0 * r - 2.0 * r_inner_min[s])
                 fit_names.append(f"bay{spec.node_id}.diameter")
             sized.append((kind, spec, l, r, m, pos))
-        total = torch.stack([it[2] for it in sized]).sum()
+        total = torch.stack([it[2] for it in sized], -1).sum(-1)
         slack = avail - total
         fit.append(-slack)
         fit_names.append(f"seg{topo.segments[s].node_id}.length")
-        before = torch.zeros((), dtype=DTYPE)
+        before = zero
         for kind, spec, l, r, m, pos in sized:
             xc = x_start - (0.5 * l + pos * slack) - before
             before = before + l
             zc = r_inner_min[s] - r  # resting on the bottom of the bore (z down)
-            centre = torch.stack([xc, torch.zeros((), dtype=DTYPE), zc])
+            centre = torch.stack([xc, zero, zc], dim=-1)
             key = "batteries" if kind == "battery" else "bay"
-            parts[key] = parts[key] + solid_cylinder_moments(m, centre, r, l)
+            parts[key].append(solid_cylinder_moments(m, centre, r, l))
             placements.append(Placement(kind, spec.node_id, centre, r, l))
 
     # --- thrusters ---------------------------------------------------------------
     pos_rows, dir_rows, params, models = [], [], [], []
-    zero = torch.zeros((), dtype=DTYPE)
-    one = torch.ones((), dtype=DTYPE)
     for th in topo.thrusters:
         model = catalog.thruster(th.model)
         if th.main:
-            rows = [(torch.stack([-total_length, zero, zero]), torch.stack([one, zero, zero]))]
+            rows = [(torch.stack([-total_length, zero, zero], -1), torch.stack([one, zero, zero], -1))]
         else:
             s = th.segment
             if not (0 <= s < S) or kinds[s] != "hull":
@@ -247,26 +250,26 @@ def assemble(
             rf, rb = ends[s]
             x = fronts[s] - u * lengths[s]
             r = rf + u * (rb - rf)
-            d = torch.stack([torch.cos(a), zero, -torch.sin(a)])
+            d = torch.stack([torch.cos(a), zero, -torch.sin(a)], -1)
             if th.mirrored:
-                rows = [(torch.stack([x, r, zero]), d), (torch.stack([x, -r, zero]), d)]
+                rows = [(torch.stack([x, r, zero], -1), d), (torch.stack([x, -r, zero], -1), d)]
             else:
-                rows = [(torch.stack([x, zero, -r]), d)]  # top of the hull (z down)
+                rows = [(torch.stack([x, zero, -r], -1), d)]  # top of the hull (z down)
         for p, d in rows:
             pos_rows.append(p)
             dir_rows.append(d)
             params.append(f"thr{th.node_id}")
             models.append(th.model)
-            parts["thrusters"] = parts["thrusters"] + point_moments(model.mass_kg, p)
-            displaced = displaced + point_moments(model.volume_m3, p)
+            parts["thrusters"].append(point_moments(model.mass_kg, p))
+            displaced.append(point_moments(model.volume_m3, p))
             placements.append(
                 Placement("thruster", th.node_id, p, torch.as_tensor(0.5 * model.body_diameter_m, dtype=DTYPE),
                           torch.as_tensor(model.body_length_m, dtype=DTYPE), d)
             )
 
-    total_m = Moments.zero()
-    for v in parts.values():
-        total_m = total_m + v
+    part_sums = {k: Moments.sum(v) for k, v in parts.items()}
+    total_m = Moments.sum([m for v in parts.values() for m in v])
+    displaced_m = Moments.sum(displaced)
     cg = total_m.centroid
     envelope = solid_moments(verts, template.faces).m
     return Vehicle(
@@ -274,23 +277,23 @@ def assemble(
         faces=template.faces,
         mass=total_m.m,
         cg=cg,
-        volume=displaced.m,
-        cb=displaced.centroid,
+        volume=displaced_m.m,
+        cb=displaced_m.centroid,
         inertia=total_m.inertia(cg),
         added_mass=spheroid_added_mass(total_length, max_diameter, rho),
         battery_energy_wh=energy_wh,
         battery_mass=battery_mass,
-        thruster_pos=torch.stack(pos_rows) if pos_rows else torch.zeros((0, 3), dtype=DTYPE),
-        thruster_dir=torch.stack(dir_rows) if dir_rows else torch.zeros((0, 3), dtype=DTYPE),
+        thruster_pos=torch.stack(pos_rows, -2) if pos_rows else torch.zeros((*batch, 0, 3), dtype=DTYPE),
+        thruster_dir=torch.stack(dir_rows, -2) if dir_rows else torch.zeros((*batch, 0, 3), dtype=DTYPE),
         thruster_param=tuple(params),
         thruster_model=tuple(models),
-        fit=torch.stack(fit),
+        fit=torch.stack(fit, -1),
         fit_names=tuple(fit_names),
-        shell_mass=parts["shell"].m + parts["end_caps"].m,
+        shell_mass=part_sums["shell"].m + part_sums["end_caps"].m,
         length=total_length,
         max_diameter=max_diameter,
         envelope_volume=envelope,
-        wall_thickness=torch.stack([t_wall[s] for s in sorted(t_wall)]),
-        part_masses={k: v.m for k, v in parts.items()},
+        wall_thickness=torch.stack([t_wall[s] for s in sorted(t_wall)], -1),
+        part_masses={k: torch.broadcast_to(v.m, batch) for k, v in part_sums.items()},
         placements=tuple(placements),
     )

@@ -64,6 +64,49 @@ class HydroWrench(torch.autograd.Function):
         return dv, dn, dc, dr, None, None
 
 
+class HydroWrenchCopies(torch.autograd.Function):
+    """R identical copies: (vertices[R,V,3], cg[R,3]) -> wrench[R,6] at a fixed ν and ρ.
+
+    The wrench is evaluated once (row 0); backward contracts each row's incoming
+    gradient with the same Jacobians. One reverse pass through a graph carrying R
+    copies thus yields R independent gradient rows (core.design.problem)."""
+
+    @staticmethod
+    def forward(ctx: Any, vertices: Tensor, cg: Tensor, nu: np.ndarray, rho: float,
+                faces: np.ndarray, curves: np.ndarray) -> Tensor:
+        w, _, j_v, j_cg = _native_call(_native.hydro_wrench, _np(vertices[0]), faces, nu, _np(cg[0]),
+                                       rho, curves)
+        ctx.save_for_backward(torch.from_numpy(j_v.reshape(6, -1)), torch.from_numpy(j_cg))
+        ctx.vshape = vertices.shape
+        return torch.from_numpy(w).expand(vertices.shape[0], 6).clone()
+
+    @staticmethod
+    @torch.autograd.function.once_differentiable
+    def backward(ctx: Any, grad: Tensor) -> tuple[Tensor | None, ...]:
+        j_v, j_cg = ctx.saved_tensors
+        g = grad.to(torch.float64)
+        dv = (g @ j_v).reshape(ctx.vshape) if ctx.needs_input_grad[0] else None
+        dc = g @ j_cg if ctx.needs_input_grad[1] else None
+        return dv, dc, None, None, None, None
+
+
+def hydro_wrench_copies(vertices: Tensor, faces: Any, nu: Any, cg: Tensor, rho: float = 1027.0,
+                        curves: DragCurves = PAPER) -> Tensor:
+    """`hydro_wrench` for R identical copies (vertices [R,V,3], cg [R,3]) → [R,6]; ν, ρ constant.
+
+    The copies must be equal to 1e-12 (InputError otherwise): they carry R gradient rows, not R bodies."""
+    if not isinstance(curves, DragCurves):
+        raise InputError("curves", "must be a DragCurves (core.sim.curves)")
+    if vertices.ndim != 3 or cg.ndim != 2 or cg.shape[0] != vertices.shape[0]:
+        raise InputError("vertices", "must be [R, V, 3] with cg [R, 3]")
+    # equal up to roundoff (batched reductions may sum in a different order per row)
+    if not (torch.allclose(vertices.detach(), vertices.detach()[:1], rtol=1e-12, atol=1e-12)
+            and torch.allclose(cg.detach(), cg.detach()[:1], rtol=1e-12, atol=1e-12)):
+        raise InputError("vertices", "the R copies must be identical")
+    faces = np.asarray(faces.detach().cpu().numpy() if isinstance(faces, Tensor) else faces)
+    return HydroWrenchCopies.apply(vertices, cg, _np(_tensor("nu", nu)), float(rho), faces, curves.as_array())
+
+
 def _tensor(name: str, x: Any) -> Tensor:
     if isinstance(x, Tensor):
         return x

@@ -30,7 +30,7 @@ import torch
 
 from core.sim.body import G_STANDARD, RigidBody
 from core.sim.curves import PAPER, DragCurves
-from core.sim.hydro import hydro_wrench
+from core.sim.hydro import hydro_wrench, hydro_wrench_copies
 from core.sim.simulate import SimulationDiverged, simulate
 
 Tensor = torch.Tensor
@@ -43,17 +43,18 @@ UNIT_SURGE = torch.tensor([1.0, 0.0, 0.0, 0.0, 0.0, 0.0], dtype=torch.float64)
 
 def unit_surge_wrench(vertices: Tensor, faces: np.ndarray, cg: Tensor, rho: float,
                       curves: DragCurves = PAPER) -> Tensor:
-    """Hull wrench about the CG at ν = (1 m/s, 0, 0, 0, 0, 0)."""
+    """Hull wrench about the CG at ν = (1 m/s, 0, 0, 0, 0, 0); vertices [R, V, 3] are
+    R identical copies (→ [R, 6], see core.sim.hydro.hydro_wrench_copies)."""
+    if vertices.ndim == 3:
+        return hydro_wrench_copies(vertices, faces, UNIT_SURGE, cg, rho, curves)
     return hydro_wrench(vertices, faces, UNIT_SURGE, cg, rho, curves)
 
 
 def thrust_wrench(thrusts: Tensor, pos: Tensor, direction: Tensor, cg: Tensor) -> Tensor:
-    """τ_thrust = Σ T_i (d_i, (p_i − cg) × d_i); thrusts [T], pos/direction [T, 3]."""
-    if thrusts.numel() == 0:
-        return torch.zeros(6, dtype=torch.float64)
-    f = thrusts[:, None] * direction
-    m = torch.linalg.cross(pos - cg, f, dim=1)
-    return torch.cat([f.sum(0), m.sum(0)])
+    """τ_thrust = Σ T_i (d_i, (p_i − cg) × d_i); thrusts [..., T], pos/direction [..., T, 3]."""
+    f = thrusts[..., None] * direction
+    m = torch.linalg.cross(pos - cg[..., None, :], f, dim=-1)
+    return torch.cat([f.sum(-2), m.sum(-2)], dim=-1)
 
 
 def restoring_level(mass: Tensor, volume: Tensor, cg: Tensor, cb: Tensor, rho: float,
@@ -61,21 +62,23 @@ def restoring_level(mass: Tensor, volume: Tensor, cg: Tensor, cb: Tensor, rho: f
     """g(Φ = 0): weight at the CG, buoyancy at the CB, body axes, z down, about the CG."""
     w = mass * g
     b = rho * g * volume
-    zero = torch.zeros((), dtype=torch.float64)
-    force = torch.stack([zero, zero, w - b])
-    buoy = torch.stack([zero, zero, -b])
-    return torch.cat([force, torch.linalg.cross(cb - cg, buoy, dim=0)])
+    zero = torch.zeros_like(b)
+    force = torch.stack([zero, zero, w - b], -1)
+    buoy = torch.stack([zero, zero, -b], -1)
+    return torch.cat([force, torch.linalg.cross(cb - cg, buoy, dim=-1)], dim=-1)
 
 
 def trim_residual(speed: Tensor, thrusts: Tensor, unit_wrench: Tensor, mass: Tensor, volume: Tensor,
                   cg: Tensor, cb: Tensor, thruster_pos: Tensor, thruster_dir: Tensor, length: Tensor,
                   rho: float, g: float = G_STANDARD) -> Tensor:
-    """The six dimensionless balance equations (forces / W, moments / (W L)) at speed v."""
+    """The six dimensionless balance equations (forces / W, moments / (W L)) at speed v.
+
+    Leading batch dimensions broadcast (speed [...], thrusts [..., T], unit_wrench [..., 6])."""
     total = (thrust_wrench(thrusts, thruster_pos, thruster_dir, cg)
-             + speed**2 * unit_wrench  # F_hydro(v) = v² F_hydro(1)
+             + (speed**2)[..., None] * unit_wrench  # F_hydro(v) = v² F_hydro(1)
              + restoring_level(mass, volume, cg, cb, rho, g))
-    weight = mass * g
-    return torch.cat([total[:3] / weight, total[3:] / (weight * length)])
+    weight = (mass * g)[..., None]
+    return torch.cat([total[..., :3] / weight, total[..., 3:] / (weight * length[..., None])], dim=-1)
 
 
 def trim_equations(thruster_pos: np.ndarray, thruster_dir: np.ndarray, tol: float = 1e-12) -> tuple[int, ...]:
