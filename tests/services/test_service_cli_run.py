@@ -28,11 +28,11 @@ def test_run_prints_fleet_time_and_table_ii_then_reuses_the_library(tmp_path):
                            capture_output=True, text=True, timeout=500)
     assert first.returncode == 0, first.stderr[-3000:]
     out = first.stdout
-    assert "Fleet:" in out and "TABLE II" in out
+    assert "Fleet:" in out and "TABLE II" in out, out
     days = float(re.search(r"Mission time: ([\d.]+) days", out).group(1))
     assert days > 0
     table = out.split("TABLE II")[1].splitlines()[2:4]
-    assert [int(line.split()[0]) for line in table] == [4, 8]
+    assert [int(line.split()[0]) for line in table] == [4, 8], out
     assert float(table[0].split()[1]) == pytest.approx(1000) and float(table[1].split()[1]) == pytest.approx(500)
     with sqlite3.connect(db) as conn:
         submissions = conn.execute("SELECT SUM(submissions) FROM designs").fetchone()[0]
@@ -42,9 +42,11 @@ def test_run_prints_fleet_time_and_table_ii_then_reuses_the_library(tmp_path):
     again = subprocess.run([*CLI, "run", str(path), "--db", str(db)], env=_env(),
                            capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr[-3000:]
-    assert float(re.search(r"Mission time: ([\d.]+) days", again.stdout).group(1)) == days
+    # (The cache key holds a hash of core/: an edit to core/ between the runs recomputes.)
+    assert float(re.search(r"Mission time: ([\d.]+) days", again.stdout).group(1)) == days, again.stdout
     with sqlite3.connect(db) as conn:
-        assert conn.execute("SELECT SUM(submissions) FROM designs").fetchone()[0] == submissions
+        assert conn.execute("SELECT SUM(submissions) FROM designs").fetchone()[0] == submissions, \
+            conn.execute("SELECT id, cache_key, status, submissions FROM designs").fetchall()
         assert conn.execute("SELECT COUNT(*) FROM missions WHERE state = 'succeeded'").fetchone()[0] == 2
 
 
