@@ -169,16 +169,16 @@ class TopologyProblem:
         return eq, ["t_survey >= 0", "mass <= m_max", "bg >= bg_min", *self.fit_names]
 
     # ---- forward model -------------------------------------------------------
-    def vehicle(self, theta: dict[str, Any]) -> Vehicle:
+    def vehicle(self, theta: dict[str, Any], full: bool = True) -> Vehicle:
         t = self.task
         return assemble(self.topology, theta, depth_m=t.depth_m, catalog=self.catalog, rho=t.constants.rho,
-                        template=self.template)
+                        template=self.template, full=full)
 
     def _model(self, theta_vec: Tensor) -> tuple:
         """Vehicle, unit wrench and both trims at θ [..., n] (a leading batch of copies allowed)."""
         t, c = self.task, self.task.constants
         theta = {n: theta_vec[..., i] for i, n in enumerate(self.names)}
-        v = self.vehicle(theta)
+        v = self.vehicle(theta, full=False)
         w1 = unit_surge_wrench(v.vertices, v.faces, v.cg, c.rho, t.curves)
         vt, vs = theta["op.v_transit"], theta["op.v_survey"]
         th_t, th_s = theta_vec[..., self.rows_transit], theta_vec[..., self.rows_survey]

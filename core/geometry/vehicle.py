@@ -75,8 +75,8 @@ class Vehicle:
     cg: torch.Tensor  # [3]
     volume: torch.Tensor  # displaced volume (m³)
     cb: torch.Tensor  # [3]
-    inertia: torch.Tensor  # [3, 3] about the CG
-    added_mass: torch.Tensor  # [6, 6]
+    inertia: torch.Tensor | None  # [3, 3] about the CG (None with full=False)
+    added_mass: torch.Tensor | None  # [6, 6] (None with full=False)
     battery_energy_wh: torch.Tensor
     battery_mass: torch.Tensor
     thruster_pos: torch.Tensor  # [T, 3]
@@ -88,7 +88,7 @@ class Vehicle:
     shell_mass: torch.Tensor  # pressure-hull walls + end caps
     length: torch.Tensor
     max_diameter: torch.Tensor
-    envelope_volume: torch.Tensor  # volume inside the outer mesh (includes flooded fairings)
+    envelope_volume: torch.Tensor | None  # volume inside the outer mesh (includes flooded fairings; None with full=False)
     wall_thickness: torch.Tensor  # [H] per hull segment (m)
     part_masses: dict[str, torch.Tensor]
     placements: tuple[Placement, ...]
@@ -113,11 +113,14 @@ def assemble(
     resolution: Resolution | None = None,
     template: HullTemplate | None = None,
     hull_material: str | None = None,
+    full: bool = True,
 ) -> Vehicle:
     """Mesh and mass properties of a design at depth rating `depth_m` (m).
 
     Pass `template` (from `build_template(topology, resolution)`) to reuse the
-    topology-level precomputation across calls."""
+    topology-level precomputation across calls. `full=False` skips the inertia
+    tensor, the added mass and the envelope volume (trim at constant velocity and
+    the mission model need none of them); those fields are then None."""
     topo = _topology_of(design_or_topology)
     if template is None:
         template = build_template(topo, resolution)
@@ -271,7 +274,7 @@ def assemble(
     total_m = Moments.sum([m for v in parts.values() for m in v])
     displaced_m = Moments.sum(displaced)
     cg = total_m.centroid
-    envelope = solid_moments(verts, template.faces).m
+    envelope = solid_moments(verts, template.faces).m if full else None
     return Vehicle(
         vertices=verts,
         faces=template.faces,
@@ -279,8 +282,8 @@ def assemble(
         cg=cg,
         volume=displaced_m.m,
         cb=displaced_m.centroid,
-        inertia=total_m.inertia(cg),
-        added_mass=spheroid_added_mass(total_length, max_diameter, rho),
+        inertia=total_m.inertia(cg) if full else None,
+        added_mass=spheroid_added_mass(total_length, max_diameter, rho) if full else None,
         battery_energy_wh=energy_wh,
         battery_mass=battery_mass,
         thruster_pos=torch.stack(pos_rows, -2) if pos_rows else torch.zeros((*batch, 0, 3), dtype=DTYPE),
