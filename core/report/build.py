@@ -59,11 +59,14 @@ def comparison(run: RunData) -> list[ComparisonRow]:
             _fmt(days / best["mission_time_days"], 3),
             "the gain comes from shallow-rated vehicles with thinner, lighter hulls covering the shallow bins.",
         ))
-    lightest = run.extras.get("lightest_1000m_hull_kg")
+    full = [d for d in run.library if d.design and d.depth_m == max(x.depth_m for x in run.library)]
+    lightest = min(full, key=lambda d: d.mass_limit_kg) if full else None
+    hull = (lightest.design.get("metrics") or {}).get("shell_mass_kg") if lightest else None
     rows.append(ComparisonRow(
-        "lightest 1000 m hull (kg)", _fmt(paper.LIGHTEST_1000M_HULL_KG, 0), _fmt(lightest, 1),
-        "our smallest 1000 m vehicle holds only the bay and a battery in Al 6061-T6 (SF 1.5, buckling-governed "
-        "walls, flat end caps); the paper's hull size and material are not published.",
+        "hull of the lightest full-depth vehicle (kg)", _fmt(paper.LIGHTEST_1000M_HULL_KG, 0),
+        f"{_fmt(hull)} (of {lightest.mass_limit_kg:g} kg)" if lightest else "—",
+        "Al 6061-T6, SF 1.5, buckling-governed walls and flat end caps, sized by the optimiser to the "
+        "battery it carries; the paper does not publish its hull material, size or safety factor.",
     ))
     per_topo = [d.wall_s / d.topologies for d in run.library if d.topologies]
     rows.append(ComparisonRow(

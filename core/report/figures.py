@@ -43,7 +43,7 @@ def fig3_grid(run: RunData, path: str | Path) -> Path:
     lib = run.library
     masses = sorted({d.mass_limit_kg for d in lib})
     depths = sorted({d.depth_m for d in lib})
-    fig, axes = plt.subplots(len(depths), len(masses), figsize=(2.6 * len(masses), 1.7 * len(depths)),
+    fig, axes = plt.subplots(len(depths), len(masses), figsize=(max(6.0, 2.6 * len(masses)), 1.7 * len(depths) + 0.8),
                              squeeze=False)
     cell = {(d.mass_limit_kg, d.depth_m): d for d in lib}
     for r, depth in enumerate(depths):
@@ -65,8 +65,8 @@ def fig3_grid(run: RunData, path: str | Path) -> Path:
             if c == 0:
                 ax.annotate(f"{depth:g} m", xy=(-0.12, 0.5), xycoords="axes fraction", ha="right",
                             va="center", fontsize=10, weight="bold")
-    fig.suptitle("Best design per mass limit (columns) and depth rating (rows); survey rate per sortie",
-                 fontsize=11)
+    fig.suptitle("Best design per mass limit (columns) × depth rating (rows)\n"
+                 "survey rate per sortie cycle (m²/s) · vehicle mass", fontsize=10)
     fig.tight_layout(rect=(0.04, 0, 1, 0.95))
     p = Path(path)
     fig.savefig(p, dpi=110)
@@ -136,11 +136,11 @@ def convergence_plot(run: RunData, path: str | Path) -> Path:
         for d in sorted((d for d in lib if d.depth_m == depth), key=lambda d: d.mass_limit_kg):
             ys = [y if y is not None else float("nan") for y in d.convergence]
             if ys:
-                ax.step(range(1, len(ys) + 1), ys, where="post", label=f"{d.mass_limit_kg:g} kg")
+                ax.step(range(1, len(ys) + 1), ys, where="post", marker="o", ms=3, label=f"{d.mass_limit_kg:g} kg")
         ax.set_title(f"{depth:g} m", fontsize=9)
         ax.set_xlabel("topologies tried")
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("best survey rate (m²/s)")
+    axes[0][0].set_ylabel("survey rate of best so far (m²/s)")
     axes[0][-1].legend(fontsize=7)
     fig.tight_layout()
     p = Path(path)

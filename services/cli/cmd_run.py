@@ -17,13 +17,20 @@ def register(subparsers) -> None:  # noqa: ANN001
     p.add_argument("--db", default=None, metavar="PATH", help="SQLite file (default ./auvfleet.db)")
     p.add_argument("--ray-address", default=None, metavar="ADDR", help="join this Ray cluster")
     p.add_argument("--json", action="store_true", help="print the fleet as JSON")
+    p.add_argument("--report", default=None, metavar="DIR",
+                   help="where to write the HTML report (default ./runs/mission-ID)")
+    p.add_argument("--no-report", action="store_true", help="do not write a report")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:  # noqa: ANN001
     from sqlalchemy import select
 
+    from dataclasses import replace
+
     from core.mission.spec import load_mission
+    from core.report.build import write_report
+    from services.report_data import collect_run
     from services.controller import ACTIVE_STATES, Controller, spec_hash
     from services.db import repository as repo
     from services.db.engine import open_database
@@ -55,6 +62,7 @@ def run(args) -> int:  # noqa: ANN001
         with db.read_session() as s:
             bar.show(progress_line(repo.mission_detail(s, repo.get_mission(s, mission_id), controller.parallelism)))
 
+    parallelism = controller.parallelism
     try:
         state = controller.run_until_done(mission_id, on_progress=show)
     finally:
@@ -66,7 +74,12 @@ def run(args) -> int:  # noqa: ANN001
         m = repo.get_mission(s, mission_id)
         reason = m.reason
         fleet = repo.fleet_detail(m.fleet) if m.fleet is not None else None
+        run_data = collect_run(s, mission_id) if fleet is not None and not args.no_report else None
     db.dispose()
+    report_path = None
+    if run_data is not None:
+        run_data = replace(run_data, wall_s=wall, extras={**run_data.extras, "cores": parallelism})
+        report_path = write_report(run_data, args.report or f"runs/mission-{mission_id}")
     if fleet is None:
         print(f"mission {mission_id} {state}: {reason}", file=sys.stderr)
         return 1
@@ -77,4 +90,6 @@ def run(args) -> int:  # noqa: ANN001
         if reason:
             print(f"\nnote: {reason}")
         print(f"\nmission {mission_id} {state} in {wall:.0f} s wall time")
+    if report_path is not None:
+        print(f"report: {report_path}", file=sys.stderr)
     return 0
