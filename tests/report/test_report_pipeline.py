@@ -129,3 +129,21 @@ def test_report_of_unknown_source_is_one_clear_line(tmp_path):
     r = subprocess.run([*CLI, "report", str(tmp_path / "nope"), "-o", str(tmp_path / "o")], env=_env(),
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "run.json" in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_budget_check_with_twice_the_topologies_never_slows_the_fleet(finished_run, tmp_path):
+    _, _, _, rundir = finished_run
+    out = tmp_path / "checked"
+    r = subprocess.run([*CLI, "budget-check", str(rundir), "-o", str(out), "--factor", "2"], env=_env(),
+                       capture_output=True, text=True, timeout=500)
+    assert r.returncode == 0, r.stderr[-3000:]
+    check = RunData.load(out).extras["budget_check"]
+    assert check["topologies"] == 2 and check["redesigned"]
+    # seeded per cell: 2× the budget evaluates the default budget's topologies first
+    assert check["days_more"] <= check["days_default"] * (1 + 1e-9)
+    import html
+
+    assert check["text"] in html.unescape((out / "index.html").read_text())
+    bad = subprocess.run([*CLI, "budget-check", str(rundir), "-o", str(out), "--factor", "0.5"], env=_env(),
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "--factor" in bad.stderr
