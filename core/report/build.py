@@ -121,4 +121,7 @@ def write_report(run: RunData, out_dir: str | Path) -> Path:
     )
     path = out / "index.html"
     path.write_text(html)
+    from core.report.markdown import results_markdown
+
+    (out / "results.md").write_text(results_markdown(run))
     return path

@@ -1,0 +1,68 @@
+"""The report's figures and tables as Markdown (docs/results.md is made from it)."""
+from __future__ import annotations
+
+from core.report import paper
+from core.report.data import RunData
+
+
+def _f(x, d: int = 1) -> str:  # noqa: ANN001
+    return "—" if x is None else f"{x:.{d}f}"
+
+
+def results_markdown(run: RunData, image_prefix: str = "", command: str | None = None) -> str:
+    from core.report.build import best_homogeneous, comparison
+
+    fleet = run.fleet or {}
+    best = best_homogeneous(run)
+    by_id = {d.candidate["id"]: d for d in run.designs if d.candidate}
+    out = [f"# Results: {run.mission.get('name')}", ""]
+    if command:
+        out += ["Regenerate with:", "", "```", command, "```", ""]
+    out += [
+        f"Fleet mass budget {run.mission['fleet_mass_kg']} kg, {run.mission['survey_area_km2']} km² over "
+        f"{run.mission['depth_range_m'][0]}–{run.mission['depth_range_m'][1]} m, drag model "
+        f"`{run.mission.get('drag_model', 'paper')}`, {run.mission['search']['topologies']} topologies per design "
+        f"(seed {run.mission['search']['seed']})."
+        + (f" Wall time of the run: {run.wall_s / 60:.1f} min on {run.extras.get('cores', 2)} cores."
+           if run.wall_s else ""),
+        "",
+        "| fleet | mission time (days) | paper (days) |", "|---|---|---|",
+        f"| best heterogeneous | {_f(fleet.get('mission_time_days'))} | {paper.HETEROGENEOUS_DAYS:g} |",
+        f"| best homogeneous ({best['n']} × {best['mass_per_vehicle_kg']:.0f} kg) | "
+        f"{_f(best['mission_time_days'])} | {paper.BEST_HOMOGENEOUS_DAYS:g} ({paper.BEST_HOMOGENEOUS}) |"
+        if best else "| best homogeneous | — | 44 |",
+        "",
+        "## The best fleet (Fig. 4)", "",
+        f"![best fleet]({image_prefix}fig4_fleet.png)", "",
+        "| design | mass limit (kg) | depth (m) | count | sorties / vehicle | working time (days) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for e in fleet.get("fleet", []):
+        d = by_id.get(e["design_id"])
+        out.append(f"| {e['design_id']} | {_f(d.mass_limit_kg, 0) if d else '—'} | {_f(d.depth_m, 0) if d else '—'} | "
+                   f"{e['count']} | {e['sorties_per_vehicle']} | {_f(e['working_time_days'])} |")
+    out += ["", "## The design library (Fig. 3)", "", f"![design grid]({image_prefix}fig3_grid.png)", "",
+            "| mass limit (kg) | depth (m) | mass (kg) | rate per sortie cycle (m²/s) | rate surveying (m²/s) | "
+            "t_survey (h) | battery (kWh) | hull (kg) | topology |", "|---|---|---|---|---|---|---|---|---|"]
+    for d in sorted(run.library, key=lambda d: (d.depth_m, d.mass_limit_kg)):
+        c = d.candidate
+        if not c:
+            out.append(f"| {d.mass_limit_kg:g} | {d.depth_m:g} | {d.status}: {d.error or ''} ||||||")
+            continue
+        hull = ((d.design or {}).get("metrics") or {}).get("shell_mass_kg")
+        out.append(f"| {d.mass_limit_kg:g} | {d.depth_m:g} | {_f(c['mass_kg'])} | {_f(c.get('sortie_rate_m2s'), 2)} | "
+                   f"{_f(c['survey_rate_m2s'], 1)} | {_f(c['t_survey_s'] / 3600)} | {_f(c.get('battery_wh', 0) / 1000)} | "
+                   f"{_f(hull)} | {d.explanation or ''} |")
+    out += ["", "## Homogeneous baseline (Table II)", "", f"![Table II]({image_prefix}table2.png)", "",
+            "| N | mass per vehicle (kg) | mission time (days) | paper (days) |", "|---|---|---|---|"]
+    for r in run.homogeneous:
+        ref = paper.TABLE_II.get(r["n"])
+        t = _f(r.get("mission_time_days")) if r.get("mission_time_days") is not None else (r.get("reason") or "—")
+        out.append(f"| {r['n']} | {r['mass_per_vehicle_kg']:.0f} | {t} | {_f(ref[1]) if ref else '—'} |")
+    out += ["", "## Search convergence", "", f"![convergence]({image_prefix}convergence.png)", ""]
+    check = run.extras.get("budget_check")
+    if check:
+        out += ["## Budget adequacy", "", check["text"], ""]
+    out += ["## Ours against the paper", "", "| figure | paper | ours | why they differ |", "|---|---|---|---|"]
+    out += [f"| {r.what} | {r.paper} | {r.ours} | {r.note} |" for r in comparison(run)]
+    return "\n".join(out) + "\n"
