@@ -31,7 +31,7 @@ import torch
 from core.catalog import Catalog, load_catalog
 from core.design.slsqp import Evaluation
 from core.errors import InputError
-from core.geometry.cage import build_template
+from core.geometry.cage import CheckedTheta, build_template
 from core.geometry.segments import Resolution
 from core.geometry.vehicle import Vehicle, assemble
 from core.grammar import Design, parameter_layout
@@ -52,6 +52,10 @@ MASS_TOL = 1e-6  # relative
 FIT_TOL = 1e-6  # m
 SURVEY_TOL = 0.0  # h
 BG_MIN_FRACTION = 0.005  # BG ≥ 0.5 % of the maximum diameter
+
+# The optimiser's mass properties: closed-form frusta, equal to the mesh reference to
+# roundoff (tests/geometry/test_frusta.py); metrics and rigid bodies use the mesh.
+MASS_MODEL = "frusta"
 
 # ~500 triangles for a one-hull design; the topology's template is built once.
 OPTIMISATION_MESH = Resolution(points_per_ring=12, nose_rings=6, hull_rings=2, tail_rings=6)
@@ -133,6 +137,8 @@ class TopologyProblem:
         self.lower = np.array([p.lower for p in self.layout])
         self.upper = np.array([p.upper for p in self.layout])
         self.span = self.upper - self.lower
+        # entries theta_value would require > 0 (checked once per x, see `_theta_of`)
+        self.positive = np.array([n.endswith(".length") or n.endswith(".radius") for n in self.names])
         self.template = build_template(self.topology, task.resolution)
         probe = self.vehicle(self.default_theta())
         self.rows = probe.thruster_param
@@ -169,16 +175,16 @@ class TopologyProblem:
         return eq, ["t_survey >= 0", "mass <= m_max", "bg >= bg_min", *self.fit_names]
 
     # ---- forward model -------------------------------------------------------
-    def vehicle(self, theta: dict[str, Any], full: bool = True) -> Vehicle:
+    def vehicle(self, theta: dict[str, Any], full: bool = True, mass_model: str = "mesh") -> Vehicle:
         t = self.task
         return assemble(self.topology, theta, depth_m=t.depth_m, catalog=self.catalog, rho=t.constants.rho,
-                        template=self.template, full=full)
+                        template=self.template, full=full, mass_model=mass_model)
 
     def _model(self, theta_vec: Tensor) -> tuple:
         """Vehicle, unit wrench and both trims at θ [..., n] (a leading batch of copies allowed)."""
         t, c = self.task, self.task.constants
-        theta = {n: theta_vec[..., i] for i, n in enumerate(self.names)}
-        v = self.vehicle(theta, full=False)
+        theta = CheckedTheta((n, theta_vec[..., i]) for i, n in enumerate(self.names))
+        v = self.vehicle(theta, full=False, mass_model=MASS_MODEL)
         w1 = unit_surge_wrench(v.vertices, v.faces, v.cg, c.rho, t.curves)
         vt, vs = theta["op.v_transit"], theta["op.v_survey"]
         th_t, th_s = theta_vec[..., self.rows_transit], theta_vec[..., self.rows_survey]
@@ -211,6 +217,22 @@ class TopologyProblem:
         """[objective, equalities..., inequalities...] as NLopt sees them."""
         return self._rows(o.objective, o.sortie.t_survey, o.vehicle, o.trim_transit, o.trim_survey)
 
+    def _theta_of(self, x: np.ndarray) -> np.ndarray:
+        """θ in layout order, validated once (the model then skips per-entry checks)."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != self.lower.shape:
+            raise InputError("x", f"must be {self.lower.size} numbers")
+        return self._checked(self.lower + x * self.span)
+
+    def _checked(self, th: np.ndarray) -> np.ndarray:
+        if not np.all(np.isfinite(th)):
+            k = int(np.flatnonzero(~np.isfinite(th))[0])
+            raise InputError(self.names[k], f"must be finite, got {th[k]}")
+        if np.any(th[self.positive] <= 0.0):
+            bad = self.names[int(np.flatnonzero(self.positive & (th <= 0.0))[0])]
+            raise InputError(bad, "must be > 0 (allowed range (0, inf) m)")
+        return th
+
     def jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rows y(x) (objective, equalities, inequalities; `scaled`) and dy/dx [rows, n] from ONE
         reverse pass: the model runs on R = rows identical copies of x, and the sum of the
@@ -218,18 +240,19 @@ class TopologyProblem:
 
         The mission model (a small graph) is differentiated on its own and spliced in as
         its value plus its linearisation in the batched inputs (same value, same gradient)."""
+        self._theta_of(x)
         R, n = 1 + self.n_eq + self.n_ineq, x.size
         xb = torch.tensor(x, dtype=DTYPE).expand(R, n).clone().requires_grad_(True)
         v, _, vt, vs, th_t, th_s, res_t, res_s = self._model(torch.from_numpy(self.lower) + xb * torch.from_numpy(self.span))
-        inputs = [v.battery_energy_wh, vt, vs, th_t, th_s, v.thruster_dir[..., 0]]
-        leaves = [u[0].detach().requires_grad_(True) for u in inputs]
-        s, obj = self._mission(*leaves)
-        spliced = []
-        for k, out in enumerate((obj, s.t_survey)):
-            grads = torch.autograd.grad(out, leaves, retain_graph=k == 0, allow_unused=True)
-            lin = sum((g * (u - u.detach())).reshape(R, -1).sum(-1) for g, u in zip(grads, inputs) if g is not None)
-            spliced.append(out.detach() + lin)
-        y = self._rows(spliced[0], spliced[1], v, res_t, res_s)
+        T = th_t.shape[-1]
+        u = torch.cat([v.battery_energy_wh[:, None], vt[:, None], vs[:, None], th_t, th_s, v.thruster_dir[..., 0]], -1)
+        leaf = u[0].detach().requires_grad_(True)
+        e, a, b, ct, cs, ax = torch.split(leaf, [1, 1, 1, T, T, T])
+        s, obj = self._mission(e[0], a[0], b[0], ct, cs, ax)
+        outs = (obj, s.t_survey)
+        jac_u = torch.stack([torch.autograd.grad(o, leaf, retain_graph=k == 0)[0] for k, o in enumerate(outs)])
+        lin = (u - u.detach()) @ jac_u.T  # [R, 2]: zero, with the mission model's gradient
+        y = self._rows(obj.detach() + lin[:, 0], s.t_survey.detach() + lin[:, 1], v, res_t, res_s)
         yv = y[0].detach().numpy().copy()
         if not np.all(np.isfinite(yv)):
             return yv, np.full((R, n), np.nan)
@@ -243,14 +266,15 @@ class TopologyProblem:
             m = 1 + self.n_eq
             return Evaluation(float(yv[0]), yv[1:m], yv[m:], jac[0], jac[1:m], jac[m:])
         with torch.no_grad():
-            y = self.scaled(self.outputs(torch.from_numpy(self.lower + np.asarray(x, dtype=float) * self.span)))
+            y = self.scaled(self.outputs(torch.from_numpy(self._theta_of(x))))
         yv = y.numpy()
         return Evaluation(float(yv[0]), yv[1:1 + self.n_eq].copy(), yv[1 + self.n_eq:].copy())
 
     # ---- reports -------------------------------------------------------------
     def evaluate_theta(self, theta: dict[str, float]) -> Outputs:
         with torch.no_grad():
-            return self.outputs(torch.tensor([theta[n] for n in self.names], dtype=DTYPE))
+            th = self._checked(np.array([float(theta[n]) for n in self.names]))
+            return self.outputs(torch.from_numpy(th))
 
     def metrics(self, theta: dict[str, float]) -> dict[str, float]:
         o = self.evaluate_theta(theta)

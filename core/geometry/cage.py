@@ -24,6 +24,7 @@ import numpy as np
 import torch
 
 from core.errors import InputError
+from core.geometry.frusta import Stations, hull_stations
 from core.geometry.segments import Resolution, band_faces, disc_faces, profile, ring_points, ring_stations
 from core.geometry.topology import HullTopology
 
@@ -64,12 +65,18 @@ _CAGE_BACK = torch.as_tensor(-unit_cage_corners()[:, 0], dtype=DTYPE)  # [8] 1 f
 
 
 def segment_corners(x_front: Scalar, length: Scalar, r_front: Scalar, r_back: Scalar) -> torch.Tensor:
-    """Deformed cage corners [..., 8, 3] of one element (torch, differentiable)."""
+    """Deformed cage corners [..., 8, 3] of one element (torch, differentiable); inputs
+    with a trailing element axis [..., S] give [..., S, 8, 3]."""
     xf, L, rf, rb = (torch.as_tensor(v, dtype=DTYPE) for v in (x_front, length, r_front, r_back))
     back = _CAGE_BACK
     x = xf[..., None] - back * L[..., None]
     r = rf[..., None] + back * (rb - rf)[..., None]
     return torch.cat([x[..., None], r[..., None] * _CAGE_SIGNS], dim=-1)
+
+
+class CheckedTheta(dict):
+    """θ whose entries the caller has validated (finite; lengths and radii > 0, e.g. by
+    bounds with positive lower limits): `theta_value` returns them without re-checking."""
 
 
 def theta_value(theta: Theta, name: str, *, positive: bool = False) -> torch.Tensor:
@@ -81,6 +88,8 @@ def theta_value(theta: Theta, name: str, *, positive: bool = False) -> torch.Ten
     if name not in theta:
         raise InputError(name, "missing from θ")
     v = theta[name]
+    if isinstance(theta, CheckedTheta):
+        return v
     t = v.to(DTYPE) if isinstance(v, torch.Tensor) else torch.as_tensor(float(v), dtype=DTYPE)
     if t.ndim > 1:
         raise InputError(name, f"must be a scalar, got shape {tuple(t.shape)}")
@@ -117,7 +126,7 @@ def element_end_radii(topology: HullTopology, theta: Theta) -> list[tuple[torch.
 
 def element_fronts(lengths: list[torch.Tensor]) -> list[torch.Tensor]:
     """x of each element's front face: the nose tip is at 0, the hull runs towards −x."""
-    fronts = [torch.zeros((), dtype=DTYPE)]
+    fronts = [torch.zeros_like(lengths[0])]
     for L in lengths[:-1]:
         fronts.append(fronts[-1] - L)
     return fronts
@@ -129,9 +138,8 @@ def cage_corners(topology: HullTopology, theta: Theta) -> torch.Tensor:
     lengths = element_lengths(topology, theta)
     fronts = element_fronts(lengths)
     ends = element_end_radii(topology, theta)
-    return torch.stack(
-        [segment_corners(xf, L, rf, rb) for xf, L, (rf, rb) in zip(fronts, lengths, ends)], dim=-3
-    )
+    return segment_corners(torch.stack(fronts, -1), torch.stack(lengths, -1),
+                           torch.stack([e[0] for e in ends], -1), torch.stack([e[1] for e in ends], -1))
 
 
 def _check_chain(topology: HullTopology) -> None:
@@ -159,6 +167,7 @@ class HullTemplate:
     interface_rings: tuple[int, ...]  # first vertex of the ring at interface k = 0..S−2
     points_per_ring: int
     element_weights: tuple[np.ndarray, ...] = field(repr=False)  # per element [V_s, 8]
+    stations: Stations | None = field(default=None, repr=False)  # rings per element (closed-form moments)
 
     @property
     def n_elements(self) -> int:
@@ -240,6 +249,8 @@ def build_template(topology: HullTopology, resolution: Resolution | None = None)
         interface_rings=tuple(interface_rings),
         points_per_ring=p,
         element_weights=tuple(w_local[vertex_element == s] for s in range(S)),
+        stations=hull_stations([seg.kind for seg in topology.segments],
+                               [res.rings(seg.kind) for seg in topology.segments], p),
     )
 
 

@@ -79,6 +79,22 @@ class Moments:
         return Moments(torch.zeros((), dtype=DTYPE), torch.zeros(3, dtype=DTYPE), torch.zeros(3, 3, dtype=DTYPE))
 
     @staticmethod
+    def stack(items: "list[Moments]") -> "Moments":
+        """n distributions as one with a trailing item axis: m [..., n], first [..., n, 3]."""
+        return Moments(torch.stack([i.m for i in items], -1), torch.stack([i.first for i in items], -2),
+                       torch.stack([i.second for i in items], -3))
+
+    def take(self, idx: list[int]) -> "Moments":
+        """The items `idx` of a stacked distribution."""
+        return Moments(self.m[..., idx], self.first[..., idx, :], self.second[..., idx, :, :])
+
+    def weighted(self, k: ArrayLike) -> "Moments":
+        """Σ_i k_i · item_i of a stacked distribution (k [..., n] or a scalar)."""
+        k = _t(k)
+        return Moments((k * self.m).sum(-1), (k[..., None] * self.first).sum(-2),
+                       (k[..., None, None] * self.second).sum(-3))
+
+    @staticmethod
     def sum(items: "list[Moments]") -> "Moments":
         """Σ of several distributions in three tensor ops (shapes broadcast)."""
         if not items:

@@ -41,16 +41,9 @@ from core.geometry.cage import (
     interface_radii,
     theta_value,
 )
+from core.geometry.frusta import element_moments
 from core.geometry.hull import design_pressure, end_cap_thickness, pressure_hull_groups, wall_thickness
-from core.geometry.massprops import (
-    Moments,
-    point_moments,
-    solid_cylinder_moments,
-    solid_moments,
-    spheroid_added_mass,
-    surface_moments,
-    thin_disc_moments,
-)
+from core.geometry.massprops import Moments, solid_moments, spheroid_added_mass, surface_moments
 from core.geometry.segments import Resolution
 from core.geometry.topology import HullTopology
 
@@ -94,6 +87,40 @@ class Vehicle:
     placements: tuple[Placement, ...]
 
 
+class _Lumps:
+    """Compact parts (solid cylinders, discs, point masses): collected one by one, then
+    summed in a few tensor ops. Each has a mass, a centre and its central ∫x², ∫y², ∫z²."""
+
+    def __init__(self, zero: torch.Tensor):
+        self.zero = zero
+        self.kinds: list[str] = []
+        self.mass: list[torch.Tensor] = []
+        self.centre: list[torch.Tensor] = []
+        self.central: list[tuple[torch.Tensor, ...]] = []
+
+    def add(self, kind: str, mass: torch.Tensor, centre: torch.Tensor, central: tuple | None = None) -> None:
+        self.kinds.append(kind)
+        self.mass.append(mass)
+        self.centre.append(centre)
+        self.central.append(central or (self.zero, self.zero, self.zero))
+
+    def mass_of(self, kind: str) -> torch.Tensor:
+        ms = [m for k, m in zip(self.kinds, self.mass) if k == kind]
+        return torch.stack(ms, -1).sum(-1) if ms else self.zero
+
+    def moments(self, second: bool = True) -> Moments:
+        if not self.mass:
+            return Moments.zero()
+        m = torch.stack(self.mass, -1)  # [..., K]
+        c = torch.stack(self.centre, -2)  # [..., K, 3]
+        first = (m[..., None] * c).sum(-2)
+        if not second:
+            return Moments(m.sum(-1), first, torch.zeros(3, 3, dtype=DTYPE))
+        d = torch.stack([torch.stack(x, -1) for x in self.central], -2).sum(-2)  # Σ central diagonals
+        S = torch.diag_embed(d) + torch.einsum("...k,...ki,...kj->...ij", m, c, c)
+        return Moments(m.sum(-1), first, S)
+
+
 def _topology_of(design_or_topology) -> HullTopology:
     if isinstance(design_or_topology, HullTopology):
         return design_or_topology
@@ -114,13 +141,17 @@ def assemble(
     template: HullTemplate | None = None,
     hull_material: str | None = None,
     full: bool = True,
+    mass_model: str = "mesh",
 ) -> Vehicle:
     """Mesh and mass properties of a design at depth rating `depth_m` (m).
 
     Pass `template` (from `build_template(topology, resolution)`) to reuse the
     topology-level precomputation across calls. `full=False` skips the inertia
     tensor, the added mass and the envelope volume (trim at constant velocity and
-    the mission model need none of them); those fields are then None."""
+    the mission model need none of them); those fields are then None.
+    `mass_model`: "mesh" (the reference: shell and divergence-theorem moments of the
+    mesh triangles) or "frusta" (the same moments in closed form per ring band,
+    core.geometry.frusta; equal to roundoff, fewer operations)."""
     topo = _topology_of(design_or_topology)
     if template is None:
         template = build_template(topo, resolution)
@@ -132,10 +163,10 @@ def assemble(
     S = len(topo.segments)
     kinds = [s.kind for s in topo.segments]
 
+    if mass_model not in ("mesh", "frusta"):
+        raise InputError("mass_model", f"must be 'mesh' or 'frusta', got {mass_model!r}")
     corners = cage_corners(topo, theta)
     verts = template.vertices(corners)
-    axis = template.axis_points(corners)
-    stacked = torch.cat([verts, axis], dim=-2)
     lengths = element_lengths(topo, theta)
     fronts = element_fronts(lengths)
     ends = element_end_radii(topo, theta)
@@ -145,32 +176,40 @@ def assemble(
     batch = total_length.shape  # () or (R,): R identical copies (see core.design.problem)
     zero = torch.zeros(batch, dtype=DTYPE)
     one = torch.ones(batch, dtype=DTYPE)
+    hull = [s for s in range(S) if kinds[s] == "hull"]
+    flooded = [s for s in range(S) if kinds[s] != "hull"]
+    r_front = torch.stack([e[0] for e in ends], -1)  # [..., S]
+    r_back = torch.stack([e[1] for e in ends], -1)
 
-    faces_of = [template.faces[template.face_element == s] for s in range(S)]
-    surf = [surface_moments(verts, faces_of[s]) for s in range(S)]
+    # area moments of each element's surface (and, for frusta, the volume each encloses)
+    if mass_model == "frusta":
+        surf, enclosed = element_moments(template.stations, torch.stack(fronts, -1), torch.stack(lengths, -1),
+                                         r_front, r_back)
+    else:
+        surf = Moments.stack([surface_moments(verts, template.faces[template.face_element == s]) for s in range(S)])
+        stacked = torch.cat([verts, template.axis_points(corners)], dim=-2)
 
     # --- pressure hull: walls, end caps, displaced volume -----------------------
     parts: dict[str, list[Moments]] = {k: [] for k in ("shell", "end_caps", "fairings", "batteries", "bay", "thrusters")}
     displaced: list[Moments] = []
-    t_wall: dict[int, torch.Tensor] = {}
-    r_inner_min: dict[int, torch.Tensor] = {}
     cap_front = {s: zero for s in range(S)}
     cap_back = {s: zero for s in range(S)}
     placements: list[Placement] = []
+    lumps, volumes = _Lumps(zero), _Lumps(zero)  # batteries, bay, end caps, thrusters; thruster volumes
+    r_out_max = torch.maximum(r_front[..., hull], r_back[..., hull])
+    r_out_min = torch.minimum(r_front[..., hull], r_back[..., hull])
+    t_hull = wall_thickness(depth_m, r_out_max, material, rho)  # [..., H]
+    t_wall = {s: t_hull[..., i] for i, s in enumerate(hull)}
+    r_inner_min = {s: r_out_min[..., i] - t_hull[..., i] for i, s in enumerate(hull)}
+    parts["shell"].append(surf.take(hull).weighted(material.density_kg_m3 * t_hull))
+    wall_fit = t_hull - 0.5 * r_out_min  # thin-wall validity: t ≤ r/2
     fit: list[torch.Tensor] = []
-    fit_names: list[str] = []
-    for s in range(S):
-        if kinds[s] != "hull":
-            continue
-        rf, rb = ends[s]
-        t = wall_thickness(depth_m, torch.maximum(rf, rb), material, rho)
-        t_wall[s] = t
-        r_inner_min[s] = torch.minimum(rf, rb) - t
-        parts["shell"].append(surf[s].scaled(material.density_kg_m3 * t))
-        fit.append(t - 0.5 * torch.minimum(rf, rb))  # thin-wall validity: t ≤ r/2
-        fit_names.append(f"seg{topo.segments[s].node_id}.wall")
+    fit_names: list[str] = [f"seg{topo.segments[s].node_id}.wall" for s in hull]
     for first, last in pressure_hull_groups(kinds):
-        displaced.append(solid_moments(stacked, template.closed_faces(first, last)))
+        if mass_model == "frusta":
+            displaced.append(enclosed.take(list(range(first, last + 1))).weighted(1.0))
+        else:
+            displaced.append(solid_moments(stacked, template.closed_faces(first, last)))
         for s, x_face, r_out, sign in (
             (first, fronts[first], ends[first][0], -1.0),
             (last, fronts[last] - lengths[last], ends[last][1], +1.0),
@@ -179,7 +218,8 @@ def assemble(
             tc = end_cap_thickness(depth_m, a, material, rho)
             m = material.density_kg_m3 * math.pi * a**2 * tc
             centre = torch.stack([x_face + sign * 0.5 * tc, zero, zero], dim=-1)
-            parts["end_caps"].append(thin_disc_moments(m, centre, a))
+            rr = m * a**2 / 4.0  # thin disc in the y–z plane
+            lumps.add("end_caps", m, centre, (zero, rr, rr))
             placements.append(Placement("end_cap", topo.segments[s].node_id, centre, a, tc))
             if sign < 0:
                 cap_front[s] = tc
@@ -187,11 +227,9 @@ def assemble(
                 cap_back[s] = tc
 
     # --- fairings: shell mass and the buoyancy of their material only -----------
-    for s in range(S):
-        if kinds[s] == "hull":
-            continue
-        parts["fairings"].append(surf[s].scaled(fairing.density_kg_m3 * fairing.thickness_m))
-        displaced.append(surf[s].scaled(fairing.thickness_m))
+    fairings = surf.take(flooded)
+    parts["fairings"].append(fairings.weighted(fairing.density_kg_m3 * fairing.thickness_m))
+    displaced.append(fairings.weighted(fairing.thickness_m))
 
     # --- batteries and bay, packed per docs/internals.md -------------------------
     battery_mass = zero
@@ -234,8 +272,8 @@ def assemble(
             before = before + l
             zc = r_inner_min[s] - r  # resting on the bottom of the bore (z down)
             centre = torch.stack([xc, zero, zc], dim=-1)
-            key = "batteries" if kind == "battery" else "bay"
-            parts[key].append(solid_cylinder_moments(m, centre, r, l))
+            rr = m * r**2 / 4.0  # solid cylinder along x
+            lumps.add("batteries" if kind == "battery" else "bay", m, centre, (m * l**2 / 12.0, rr, rr))
             placements.append(Placement(kind, spec.node_id, centre, r, l))
 
     # --- thrusters ---------------------------------------------------------------
@@ -263,18 +301,20 @@ def assemble(
             dir_rows.append(d)
             params.append(f"thr{th.node_id}")
             models.append(th.model)
-            parts["thrusters"].append(point_moments(model.mass_kg, p))
-            displaced.append(point_moments(model.volume_m3, p))
+            lumps.add("thrusters", zero + model.mass_kg, p)
+            volumes.add("thrusters", zero + model.volume_m3, p)
             placements.append(
                 Placement("thruster", th.node_id, p, torch.as_tensor(0.5 * model.body_diameter_m, dtype=DTYPE),
                           torch.as_tensor(model.body_length_m, dtype=DTYPE), d)
             )
 
-    part_sums = {k: Moments.sum(v) for k, v in parts.items()}
-    total_m = Moments.sum([m for v in parts.values() for m in v])
-    displaced_m = Moments.sum(displaced)
+    total_m = Moments.sum([m for v in parts.values() for m in v] + [lumps.moments(full)])
+    displaced_m = Moments.sum(displaced + [volumes.moments(full)])
+    part_masses = {k: (Moments.sum(v).m if v else lumps.mass_of(k)) for k, v in parts.items()}
     cg = total_m.centroid
-    envelope = solid_moments(verts, template.faces).m if full else None
+    envelope = None
+    if full:
+        envelope = enclosed.weighted(1.0).m if mass_model == "frusta" else solid_moments(verts, template.faces).m
     return Vehicle(
         vertices=verts,
         faces=template.faces,
@@ -290,13 +330,13 @@ def assemble(
         thruster_dir=torch.stack(dir_rows, -2) if dir_rows else torch.zeros((*batch, 0, 3), dtype=DTYPE),
         thruster_param=tuple(params),
         thruster_model=tuple(models),
-        fit=torch.stack(fit, -1),
+        fit=torch.cat([wall_fit, torch.stack(fit, -1)], -1),
         fit_names=tuple(fit_names),
-        shell_mass=part_sums["shell"].m + part_sums["end_caps"].m,
+        shell_mass=part_masses["shell"] + part_masses["end_caps"],
         length=total_length,
         max_diameter=max_diameter,
         envelope_volume=envelope,
-        wall_thickness=torch.stack([t_wall[s] for s in sorted(t_wall)], -1),
-        part_masses={k: torch.broadcast_to(v.m, batch) for k, v in part_sums.items()},
+        wall_thickness=t_hull,
+        part_masses={k: torch.broadcast_to(v, batch) for k, v in part_masses.items()},
         placements=tuple(placements),
     )
