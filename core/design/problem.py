@@ -183,7 +183,7 @@ class TopologyProblem:
     def _model(self, theta_vec: Tensor) -> tuple:
         """Vehicle, unit wrench and both trims at θ [..., n] (a leading batch of copies allowed)."""
         t, c = self.task, self.task.constants
-        theta = CheckedTheta((n, theta_vec[..., i]) for i, n in enumerate(self.names))
+        theta = CheckedTheta(zip(self.names, theta_vec.unbind(-1)))  # one autograd node for all entries
         v = self.vehicle(theta, full=False, mass_model=MASS_MODEL)
         w1 = unit_surge_wrench(v.vertices, v.faces, v.cg, c.rho, t.curves)
         vt, vs = theta["op.v_transit"], theta["op.v_survey"]

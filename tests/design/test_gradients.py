@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from core.design.problem import DesignTask, TopologyProblem
+from core.errors import InputError
 
 
 @pytest.mark.parametrize("which", ["fig2", "mirrored", "single"])
@@ -41,3 +42,24 @@ def test_gradients_match_finite_differences(which, request, catalog):
         err = np.abs(jac[r] - fd[r]).max()
         col = prob.names[int(np.argmax(np.abs(jac[r] - fd[r])))]
         assert err <= 1e-5 * scale + 1e-9, f"{name} w.r.t. {col}: |J − FD| = {err:.3g} (scale {scale:.3g})"
+
+
+@pytest.mark.parametrize("which", ["mirrored", "single"])
+def test_one_pass_jacobian_equals_one_reverse_pass_per_row(which, request, catalog):
+    """The batched-copies Jacobian (frusta, spliced mission model) against the plain way: the
+    unbatched mesh model and one torch backward per output row."""
+    import torch
+
+    design = request.getfixturevalue(which)
+    prob = TopologyProblem(design, DesignTask(500.0, 600.0, catalog=catalog))
+    rng = np.random.default_rng(3)
+    x = np.clip(prob.to_x(prob.default_theta()) + rng.uniform(-0.1, 0.1, len(prob.names)), 0.05, 0.95)
+    y, jac = prob.jacobian(x)
+    xt = torch.tensor(x, dtype=torch.float64, requires_grad=True)
+    ref = prob.scaled(prob.outputs(torch.from_numpy(prob.lower) + xt * torch.from_numpy(prob.span)))
+    rows = np.stack([torch.autograd.grad(ref[i], xt, retain_graph=True, allow_unused=True)[0].numpy()
+                     for i in range(ref.numel())])
+    np.testing.assert_allclose(y, ref.detach().numpy(), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(jac, rows, rtol=1e-8, atol=1e-10 * np.abs(rows).max())
+    with pytest.raises(InputError):
+        prob.evaluate(np.full_like(x, np.nan), True)
