@@ -4,9 +4,14 @@
 
 u_a is the inflow along the thrust's own axis: the vehicle's speed along the
 thruster direction for forward thrust, and minus it for reverse thrust (the jet
-flips). Smooth in both signs of T: |T| ≈ sqrt(T² + τ²) − τ and
-sign(T) ≈ T/sqrt(T² + τ²) with τ = 1e-6 N; the square root carries a guard
-ε² = (1e-9 m/s)² so the gradient is finite at T = u_a = 0.
+flips). A negative u_a (a thrust opposing the motion: the windmill-brake state,
+where momentum theory does not hold) is counted as no inflow, so braking costs
+the static power and is never cheaper than holding still.
+
+Smoothing, exact outside small windows so the optimiser sees no kink at T = 0:
+|T| ≈ p(|T|) = 2|T|²/τ − |T|³/τ² for |T| < τ (C¹, exact for |T| ≥ τ, τ = 0.5 N);
+sign(T) ≈ T/sqrt(T² + 1e-12); max(u_a, 0) ≈ 2u_a²/δ − u_a³/δ² for 0 < u_a < δ
+(δ = 0.01 m/s); the square root carries a guard ε² = (1e-9 m/s)².
 
 Static check (u_a = 0): P = |T|^{3/2} / sqrt(2ρA) / η. A T200-class thruster at
 51 N (disk Ø 76 mm, A = 4.536e-3 m², ρ = 1027, η = 0.5) needs 238.6 W.
@@ -20,7 +25,9 @@ import torch
 from core.errors import InputError
 
 Tensor = torch.Tensor
-THRUST_SMOOTHING_N = 1e-6
+THRUST_SMOOTHING_N = 0.5  # τ: |T| is smoothed only below this
+SIGN_SMOOTHING_N = 1e-6
+INFLOW_SMOOTHING_MS = 0.01  # δ: max(u_a, 0) is smoothed only on (0, δ)
 INFLOW_GUARD_MS = 1e-9
 
 
@@ -42,9 +49,12 @@ def thruster_power(thrust: float | Tensor, inflow: float | Tensor = 0.0, rho: fl
     u = torch.as_tensor(inflow, dtype=torch.float64)
     if not (torch.isfinite(t).all() and torch.isfinite(u).all()):
         raise InputError("thrust", "thrust and inflow must be finite")
-    hyp = torch.sqrt(t * t + THRUST_SMOOTHING_N**2)
-    t_abs = hyp - THRUST_SMOOTHING_N
-    u_axis = (t / hyp) * u  # inflow along the thrust's axis
+    tau, delta = THRUST_SMOOTHING_N, INFLOW_SMOOTHING_MS
+    a = torch.abs(t)
+    t_abs = torch.where(a < tau, 2 * a * a / tau - a**3 / tau**2, a)  # C¹ |T|
+    u_signed = (t / torch.sqrt(t * t + SIGN_SMOOTHING_N**2)) * u  # inflow along the thrust's axis
+    u_pos = torch.clamp(u_signed, min=0.0)
+    u_axis = torch.where(u_pos >= delta, u_pos, 2 * u_pos**2 / delta - u_pos**3 / delta**2)  # C¹ max(u_a, 0)
     root = torch.sqrt(u_axis * u_axis + 2 * t_abs / (rho * disk_area) + INFLOW_GUARD_MS**2)
     v_i = 0.5 * (-u_axis + root)  # induced velocity
     return t_abs * (u_axis + v_i) / eta

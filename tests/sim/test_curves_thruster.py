@@ -57,10 +57,27 @@ def test_power_with_inflow_momentum_theory():
     # reverse thrust while moving forward: the jet faces the inflow
     assert float(thruster_power(-t, -u, 1027.0, area, 0.5)) == pytest.approx(p, rel=1e-12)
     assert float(thruster_power(0.0, u)) == 0.0
+    # a thrust opposing the motion (windmill-brake state) costs the static power, no less
+    assert float(thruster_power(-t, u, 1027.0, area, 0.5)) == pytest.approx(
+        float(thruster_power(t, 0.0, 1027.0, area, 0.5)), rel=1e-12)
+
+
+def test_power_smoothing_is_exact_outside_its_window_and_c1_inside():
+    area = disk_area(0.076)
+    t = torch.linspace(-2.0, 2.0, 4001, dtype=torch.float64, requires_grad=True)
+    p = thruster_power(t, 1.0, 1027.0, area, 0.5)
+    (g,) = torch.autograd.grad(p.sum(), t)
+    assert torch.all(torch.abs(torch.diff(g)) < 0.05)  # no jump in dP/dT anywhere, including T = 0
+    out = torch.abs(t.detach()) >= 0.5
+    exact = [float(thruster_power(float(x), 1.0, 1027.0, area, 0.5)) for x in t.detach()[out][::50]]
+    a = torch.abs(t.detach()[out][::50])
+    u = torch.where(t.detach()[out][::50] > 0, 1.0, 0.0)
+    v_i = 0.5 * (-u + torch.sqrt(u * u + 2 * a / (1027.0 * area)))
+    assert exact == pytest.approx((a * (u + v_i) / 0.5).tolist(), rel=1e-9)
 
 
 def test_power_is_differentiable_in_thrust_and_inflow():
-    for t0 in (-20.0, -0.01, 0.3, 45.0):  # (the smoothing is 1e-6 N wide around 0)
+    for t0 in (-20.0, -0.01, 0.3, 45.0):  # (|T| is smoothed within ±0.5 N)
         t = torch.tensor(t0, dtype=torch.float64, requires_grad=True)
         u = torch.tensor(1.2, dtype=torch.float64, requires_grad=True)
         assert torch.autograd.gradcheck(lambda a, b: thruster_power(a, b, 1027.0, 4.5e-3, 0.5), (t, u),
