@@ -95,7 +95,7 @@ def draw_side(ax, vehicle: Vehicle, *, legend: bool = True, labels: bool = True)
                                  linewidth=0.6, alpha=0.9))
             ax.annotate("", xy=p0 + 0.9 * L * u, xytext=p0, arrowprops=dict(arrowstyle="->", color="#801010"))
         else:
-            ax.add_patch(Rectangle((c[0] - 0.5 * L, -rad), L, 2 * rad, facecolor=COLOURS[pl.kind],
+            ax.add_patch(Rectangle((c[0] - 0.5 * L, -c[2] - rad), L, 2 * rad, facecolor=COLOURS[pl.kind],
                                    edgecolor="#333333", linewidth=0.6, alpha=0.9))
     ax.plot([_np(vehicle.cg)[0]], [-_np(vehicle.cg)[2]], "k+", ms=10, label="CG")
     ax.plot([_np(vehicle.cb)[0]], [-_np(vehicle.cb)[2]], "o", mfc="none", mec="k", ms=7, label="CB")
