@@ -59,18 +59,23 @@ batteries:
 
 bays:
   electronics_sonar:
-    # Electronics + sonar bay modelled on a REMUS-100-class vehicle
-    # (Prestero 2001: 0.19 m hull, core electronics plus a 900 kHz side-scan
-    # electronics stack). Mass and size are engineering estimates: a 0.30 m
-    # long, 0.12 m diameter stack of boards, navigation sensor, acoustic modem
-    # and side-scan electronics, about 3.5 kg. Transducers are taken as
-    # flush-mounted on the hull, i.e. part of this bay's mass.
-    description: "Electronics + side-scan sonar bay (REMUS-100-class)"
-    source: "engineering estimate after Prestero (2001), MIT MS thesis, REMUS 100"
-    mass_kg: 3.5
-    volume_m3: 3.39e-3        # pi * 0.06^2 * 0.30
-    length_m: 0.30
-    diameter_m: 0.12
+    # The mission's survey payload: a 400 m-swath side-scan sonar (a
+    # 100-400 kHz class, 200 m range per side, as Table I's swath needs) with
+    # its electronics, an INS, a DVL, the vehicle computer and an acoustic
+    # modem, packaged as on 12.75-inch (0.32 m) class survey AUVs. Mass and
+    # size are engineering estimates from such vehicles' payload sections
+    # (side-scan module ~15 kg, INS ~5 kg, DVL ~4 kg, computer/modem/wiring
+    # ~6 kg); transducers are flush-mounted and counted here. This fixed-size
+    # payload sets the smallest pressure hull a vehicle can have, which is what
+    # makes very small deep-rated vehicles inefficient (the paper's lightest
+    # 1000 m hull weighed 145 kg). An earlier REMUS-100-class figure (3.5 kg,
+    # 0.12 m) cannot carry a 400 m swath and made 8 kg vehicles look feasible.
+    description: "Survey payload bay: 400 m-swath side-scan, INS, DVL, computer"
+    source: "engineering estimate after 0.32 m class survey AUV payload sections"
+    mass_kg: 30.0
+    volume_m3: 3.5e-2         # fits its 0.30 m x 0.60 m cylinder (4.24e-2 m^3)
+    length_m: 0.60
+    diameter_m: 0.30
 
 hull_materials:
   al6061_t6:

@@ -65,9 +65,11 @@ def parameter_layout(design: "Design", catalog: Catalog | None = None) -> list[P
         else:
             length = DEFAULT_NOSE if seg.kind == "nose" else DEFAULT_TAIL
             lo, hi = FAIRING_LENGTH
-        specs.append(ParamSpec(f"seg{seg.node_id}.length", lo, hi, 0.5, length, "m"))
+        specs.append(ParamSpec(f"seg{seg.node_id}.length", lo, hi, 0.5, min(length, hi), "m"))
     for i in range(topo.n_hulls + 1):
-        specs.append(ParamSpec(f"iface{i}.radius", *RADIUS, 0.1, DEFAULT_RADIUS, "m"))
+        # wide enough for the bay (plus a wall) by default
+        radius = max(DEFAULT_RADIUS, 0.5 * bay_model.diameter_m + 0.03)
+        specs.append(ParamSpec(f"iface{i}.radius", *RADIUS, 0.1, radius, "m"))
     for b in topo.batteries:
         each = 0.5 * free_length(b.segment) / n_bat[b.segment]
         specs.append(ParamSpec(f"bat{b.node_id}.length", *BATTERY_LENGTH, 0.5, each, "m"))

@@ -94,7 +94,9 @@ def test_examples_are_current(catalog):
     d = Design.from_json(json.loads(example("remus_like").read_text()))
     v = assemble(d, d.theta, depth_m=100.0, catalog=catalog)
     assert float(v.length) == pytest.approx(1.60) and float(v.max_diameter) == pytest.approx(0.19)
-    assert all(x <= 0 for x in v.fit.tolist())
+    # the mission's 0.30 m survey bay does not fit a REMUS-100-sized (0.19 m) hull; all else fits
+    fit = dict(zip(v.fit_names, v.fit.tolist()))
+    assert any(x > 0 for k, x in fit.items() if k.startswith("bay") and k.endswith(".diameter"))
 
 
 def test_search_result_json_and_its_depth(tmp_path):

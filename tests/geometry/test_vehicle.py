@@ -100,29 +100,30 @@ def test_deeper_rating_means_a_heavier_hull_and_smaller_batteries(catalog):
 
 def test_packing_and_fit(catalog):
     topo = chain(1, batteries=((1, 4), (1, 5)), bay_segment=1)
-    th = {"seg0.length": 0.2, "seg1.length": 1.0, "seg2.length": 0.4, "iface0.radius": 0.1, "iface1.radius": 0.1,
+    th = {"seg0.length": 0.2, "seg1.length": 1.5, "seg2.length": 0.4, "iface0.radius": 0.2, "iface1.radius": 0.2,
           "bat4.length": 0.2, "bat4.pos": 0.0, "bat5.length": 0.25, "bat5.pos": 1.0, "bay50.pos": 0.0}
     v = assemble(topo, th, depth_m=200.0, catalog=catalog)
     caps = {pl.node_id: pl for pl in v.placements if pl.kind == "end_cap"}
     tc = float(next(iter(caps.values())).length)
     place = {pl.node_id: pl for pl in v.placements if pl.kind in ("battery", "bay")}
-    L_avail = 1.0 - 2 * tc
-    slack = L_avail - (0.3 + 0.2 + 0.25)
+    L_avail = 1.5 - 2 * tc
+    lb = catalog.bay().length_m
+    slack = L_avail - (lb + 0.2 + 0.25)
     x0 = -0.2 - tc
     # canonical order: bay first, then the batteries as listed
-    assert float(place[50].centre[0]) == pytest.approx(x0 - 0.15)
-    assert float(place[4].centre[0]) == pytest.approx(x0 - 0.3 - 0.1)
-    assert float(place[5].centre[0]) == pytest.approx(x0 - 0.5 - (0.125 + slack))
+    assert float(place[50].centre[0]) == pytest.approx(x0 - lb / 2)
+    assert float(place[4].centre[0]) == pytest.approx(x0 - lb - 0.1)
+    assert float(place[5].centre[0]) == pytest.approx(x0 - lb - 0.2 - (0.125 + slack))
     t = float(v.wall_thickness[0])
-    assert float(place[4].radius) == pytest.approx(catalog.battery().diameter_fraction * (0.1 - t))
+    assert float(place[4].radius) == pytest.approx(catalog.battery().diameter_fraction * (0.2 - t))
     # batteries and the bay rest on the bottom of the bore (z down): centre z = r_inner − r
     for pl in place.values():
         assert float(pl.centre[1]) == 0.0
-        assert float(pl.centre[2]) == pytest.approx((0.1 - t) - float(pl.radius), rel=1e-12)
+        assert float(pl.centre[2]) == pytest.approx((0.2 - t) - float(pl.radius), rel=1e-12)
     assert float(v.cg[2]) > float(v.cb[2]) > -1e-12  # CG below the CB; the CB on the axis (no extra thrusters)
     fit = dict(zip(v.fit_names, v.fit.tolist()))
     assert fit["seg1.length"] == pytest.approx(-slack)
-    assert fit["bay50.diameter"] == pytest.approx(catalog.bay().diameter_m - 2 * (0.1 - t))
+    assert fit["bay50.diameter"] == pytest.approx(catalog.bay().diameter_m - 2 * (0.2 - t))
     assert all(x <= 0 for x in fit.values())
     # too long a battery, too thin a hull: both show up as positive entries
     th2 = dict(th, **{"bat5.length": 0.9, "iface1.radius": 0.055})

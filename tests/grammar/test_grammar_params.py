@@ -80,7 +80,7 @@ def test_defaults_fit_in_the_assembled_vehicle(samples):
         v = assemble(d, {k: torch.tensor(x, dtype=torch.float64) for k, x in d.theta.items()},
                      depth_m=1000.0, catalog=cat)
         assert float(v.fit.max()) <= 0.0
-        assert 0.1 <= float(v.max_diameter) <= 0.3
+        assert cat.bay().diameter_m <= float(v.max_diameter) <= cat.bay().diameter_m + 0.1
 
 
 def test_with_theta_validates_and_round_trips(fig2):
