@@ -180,27 +180,24 @@ def minimize(
             grad[:] = ev.df
         return float(ev.f)
 
-    def equalities(result: np.ndarray, x: np.ndarray, grad: np.ndarray) -> None:
-        ev = at(x, grad.size > 0)
-        if ev is None:
-            result[:] = 0.0
-            if grad.size:
-                grad[:] = 0.0
-            return
-        result[:] = ev.eq
-        if grad.size:
-            grad[:] = ev.deq
+    def constraint(values: str, jacobian: str):  # noqa: ANN202
+        """An NLopt vector-constraint callback filling `result` (and `grad`) from one Evaluation."""
 
-    def inequalities(result: np.ndarray, x: np.ndarray, grad: np.ndarray) -> None:
-        ev = at(x, grad.size > 0)
-        if ev is None:
-            result[:] = 0.0
+        def fill(result: np.ndarray, x: np.ndarray, grad: np.ndarray) -> None:
+            ev = at(x, grad.size > 0)
+            if ev is None:
+                result[:] = 0.0
+                if grad.size:
+                    grad[:] = 0.0
+                return
+            result[:] = getattr(ev, values)
             if grad.size:
-                grad[:] = 0.0
-            return
-        result[:] = ev.ineq
-        if grad.size:
-            grad[:] = ev.dineq
+                grad[:] = getattr(ev, jacobian)
+
+        return fill
+
+    equalities = constraint("eq", "deq")
+    inequalities = constraint("ineq", "dineq")
 
     opt.set_min_objective(objective)
     if eq_tol.size:
