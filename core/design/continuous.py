@@ -11,6 +11,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+import nlopt
 import numpy as np
 
 from core.design.initial import initial_theta
@@ -20,7 +21,9 @@ from core.grammar import Design
 
 XTOL_REL = 1e-4
 FTOL_REL = 1e-6
-STALL_ITERS = 8  # gradient evaluations within 1e-4 (relative) of each other and 1e-3 of feasible
+RESTARTS = 2  # retries from a nudged start when SLSQP's first QP is singular
+NUDGE = 0.02  # scaled units; the nudge is seeded (attempt number), so runs repeat exactly
+STALL_ITERS = 12  # gradient evaluations without a 1e-4 (relative) gain in merit
 
 
 @dataclass(frozen=True)
@@ -63,9 +66,20 @@ def optimize_topology(
         finally:
             eval_time[0] += time.perf_counter() - t
 
-    res = minimize(evaluate, prob.to_x(th0), np.zeros(len(prob.names)), np.ones(len(prob.names)),
-                   prob.eq_tol, prob.ineq_tol, max_iter=max_iter, xtol_rel=XTOL_REL, ftol_rel=FTOL_REL,
-                   max_time_s=max_time_s, should_stop=should_stop, stall_iters=STALL_ITERS)
+    x0 = prob.to_x(th0)
+    iterations = evaluations = 0
+    for attempt in range(RESTARTS + 1):
+        res = minimize(evaluate, x0, np.zeros(len(prob.names)), np.ones(len(prob.names)),
+                       prob.eq_tol, prob.ineq_tol, max_iter=max(max_iter - evaluations, 1), xtol_rel=XTOL_REL,
+                       ftol_rel=FTOL_REL, max_time_s=max_time_s, should_stop=should_stop, stall_iters=STALL_ITERS)
+        iterations += res.gradient_evaluations
+        evaluations += res.evaluations
+        # A singular QP subproblem at the very start (e.g. an extra thruster exactly at the CG's
+        # x, so the two phases' pitch equations differ by nothing SLSQP can move): nudge x0.
+        stuck = res.nlopt_code == nlopt.ROUNDOFF_LIMITED and res.gradient_evaluations <= 2
+        if not stuck or attempt == RESTARTS or evaluations >= max_iter:
+            break
+        x0 = np.clip(x0 + NUDGE * np.random.default_rng(attempt).standard_normal(x0.size), 0.0, 1.0)
     x = res.x
     reason = res.reason
     try:
@@ -94,8 +108,8 @@ def optimize_topology(
         objective=float(ev.f * OBJECTIVE_SCALE) if finite and ev is not None else None,
         feasible=feasible,
         max_violation=float(max(viol, 0.0)),
-        iterations=res.gradient_evaluations,
-        evaluations=res.evaluations,
+        iterations=iterations,
+        evaluations=evaluations,
         nlopt_code=res.nlopt_code,
         nlopt_message=res.nlopt_message,
         wall_s=time.perf_counter() - t0,

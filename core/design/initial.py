@@ -16,7 +16,7 @@ import math
 import numpy as np
 import torch
 
-from core.design.problem import TopologyProblem
+from core.design.problem import MASS_MODEL, TopologyProblem
 from core.mission.energy import WH_TO_J
 from core.sim.thruster import thruster_power
 from core.sim.trim import unit_surge_wrench
@@ -47,7 +47,7 @@ def _geometry(problem: TopologyProblem, base: dict[str, float], s: float, f: flo
     if not bats:
         return th
     with torch.no_grad():
-        v = problem.vehicle(th)
+        v = problem.vehicle(th, full=False, mass_model=MASS_MODEL)
     fit = dict(zip(v.fit_names, (float(a) for a in v.fit)))
     for seg, ids in bats.items():
         key = f"seg{topo.segments[seg].node_id}.length"
@@ -61,7 +61,7 @@ def _geometry(problem: TopologyProblem, base: dict[str, float], s: float, f: flo
 
 def _mass_volume(problem: TopologyProblem, th: dict[str, float]) -> tuple[float, float]:
     with torch.no_grad():
-        v = problem.vehicle(th)
+        v = problem.vehicle(th, full=False, mass_model=MASS_MODEL)
     return float(v.mass), float(v.volume)
 
 
@@ -91,14 +91,12 @@ def _operating_point(problem: TopologyProblem, th: dict[str, float]) -> dict[str
     cat = problem.catalog
     topo = problem.topology
     extras = [t for t in topo.thrusters if not t.main]
-    with torch.no_grad():
-        v = problem.vehicle(th)
     th = dict(th)
     axial = list(topo.thrusters)
     for t in extras:  # tilted a little: at exactly 0 the two phases' Fz rows coincide
         th[f"thr{t.node_id}.angle"] = START_ANGLE
     with torch.no_grad():
-        v = problem.vehicle(th)
+        v = problem.vehicle(th, full=False, mass_model=MASS_MODEL)
         d1 = -float(unit_surge_wrench(v.vertices, v.faces, v.cg, c.rho, task.curves)[0])
     caps = np.array([cat.thruster(t.model).max_forward_n * (2 if t.mirrored else 1) for t in axial])
     areas = np.array([math.pi * cat.thruster(t.model).prop_diameter_m ** 2 / 4 for t in axial])

@@ -207,7 +207,7 @@ class TopologyProblem:
         ineq = torch.cat([
             (-t_survey / 3600.0)[..., None],
             ((v.mass - t.mass_limit_kg) / t.mass_limit_kg)[..., None],
-            (BG_MIN_FRACTION * v.max_diameter - metacentric_bg(v))[..., None],
+            (BG_MIN_FRACTION * v.diameter_smooth - metacentric_bg(v))[..., None],
             v.fit,
         ], dim=-1)
         return torch.cat([(obj / OBJECTIVE_SCALE)[..., None], res_t[..., list(self.equations)],
@@ -246,13 +246,13 @@ class TopologyProblem:
         v, _, vt, vs, th_t, th_s, res_t, res_s = self._model(torch.from_numpy(self.lower) + xb * torch.from_numpy(self.span))
         T = th_t.shape[-1]
         u = torch.cat([v.battery_energy_wh[:, None], vt[:, None], vs[:, None], th_t, th_s, v.thruster_dir[..., 0]], -1)
-        leaf = u[0].detach().requires_grad_(True)
-        e, a, b, ct, cs, ax = torch.split(leaf, [1, 1, 1, T, T, T])
-        s, obj = self._mission(e[0], a[0], b[0], ct, cs, ax)
-        outs = (obj, s.t_survey)
-        jac_u = torch.stack([torch.autograd.grad(o, leaf, retain_graph=k == 0)[0] for k, o in enumerate(outs)])
+        # two copies of the mission inputs: copy 0 differentiates the objective, copy 1 t_survey
+        leaf = u[0].detach().expand(2, u.shape[-1]).clone().requires_grad_(True)
+        e, a, b, ct, cs, ax = torch.split(leaf, [1, 1, 1, T, T, T], dim=-1)
+        s, obj = self._mission(e[:, 0], a[:, 0], b[:, 0], ct, cs, ax)
+        (jac_u,) = torch.autograd.grad(obj[0] + s.t_survey[1], leaf)
         lin = (u - u.detach()) @ jac_u.T  # [R, 2]: zero, with the mission model's gradient
-        y = self._rows(obj.detach() + lin[:, 0], s.t_survey.detach() + lin[:, 1], v, res_t, res_s)
+        y = self._rows(obj[0].detach() + lin[:, 0], s.t_survey[0].detach() + lin[:, 1], v, res_t, res_s)
         yv = y[0].detach().numpy().copy()
         if not np.all(np.isfinite(yv)):
             return yv, np.full((R, n), np.nan)
@@ -265,7 +265,7 @@ class TopologyProblem:
             yv, jac = self.jacobian(np.asarray(x, dtype=float))
             m = 1 + self.n_eq
             return Evaluation(float(yv[0]), yv[1:m], yv[m:], jac[0], jac[1:m], jac[m:])
-        with torch.no_grad():
+        with torch.inference_mode():  # values only: a little faster than no_grad
             y = self.scaled(self.outputs(torch.from_numpy(self._theta_of(x))))
         yv = y.numpy()
         return Evaluation(float(yv[0]), yv[1:1 + self.n_eq].copy(), yv[1 + self.n_eq:].copy())

@@ -58,6 +58,8 @@ class SlsqpResult:
     times: dict[str, float] = field(default_factory=dict)
 
 
+STALL_PENALTY = 10.0  # merit = f + 10 · violation (scaled units) for the stall rule
+
 _MESSAGES = {
     nlopt.SUCCESS: "success",
     nlopt.STOPVAL_REACHED: "stopval reached",
@@ -103,12 +105,12 @@ def minimize(
     """Minimise f(x) s.t. eq(x) = 0 (± eq_tol), ineq(x) ≤ ineq_tol, lower ≤ x ≤ upper.
 
     `max_iter` bounds the number of objective evaluations NLopt makes. With
-    `stall_iters`, the run also stops ("stalled") once the last `stall_iters`
-    gradient evaluations all had a violation ≤ `stall_violation` and objectives
-    within `stall_rtol` (relative) of each other: SLSQP then crawls along curved
-    equality constraints, and a final projection onto them (the caller's) is cheaper.
-    It also stops once a feasible point exists and 4 × `stall_iters` gradient
-    evaluations have not improved the best feasible objective by `stall_rtol`.
+    `stall_iters`, the run also stops ("stalled") once `stall_iters` gradient
+    evaluations in a row have not improved the best merit f + STALL_PENALTY·violation
+    (over points with violation ≤ `stall_violation`) by `stall_rtol` relative.
+    Near a curved equality manifold SLSQP's full step is rejected by its own merit
+    function again and again (the Maratos effect) and the run crawls with a tiny
+    accepted step; the caller's final projection onto the constraints is cheaper.
     """
     t0 = time.perf_counter()
     x0 = np.clip(np.asarray(x0, dtype=float), lower, upper)
@@ -117,7 +119,8 @@ def minimize(
     ineq_tol = np.asarray(ineq_tol, dtype=float)
     opt = nlopt.opt(nlopt.LD_SLSQP, n)
     state: dict = {"key": None, "ev": None, "n_eval": 0, "n_grad": 0, "reason": None,
-                   "best_x": None, "best_f": np.inf, "best_viol": np.inf, "best_any_x": None, "window": [], "stalled": False, "last_x": None, "since_gain": 0}
+                   "best_x": None, "best_f": np.inf, "best_viol": np.inf, "best_any_x": None,
+                   "stalled": False, "last_x": None, "best_merit": np.inf, "best_merit_x": None, "since_gain": 0}
 
     def stop(reason: str | None) -> None:
         if state["reason"] is None:
@@ -145,30 +148,29 @@ def minimize(
                 return None
             state["key"], state["ev"] = key, ev
             viol = violation(ev, eq_tol, ineq_tol)
-            gain = state["best_f"] - ev.f
-            if viol <= 0.0 and gain > 0.0:
-                if gain > stall_rtol * max(abs(ev.f), 1e-12):
-                    state["since_gain"] = 0
+            if viol <= 0.0 and ev.f < state["best_f"]:
                 state["best_x"], state["best_f"] = x.copy(), ev.f
             if need_grad:
                 state["last_x"] = x.copy()
-                if np.isfinite(state["best_f"]):
-                    state["since_gain"] += 1
-                    if stall_iters is not None and state["since_gain"] > 4 * stall_iters:
-                        state["stalled"] = True  # feasible, and no real gain for a long while
-                        opt.force_stop()
-            if need_grad and stall_iters is not None:
-                win = state["window"]
-                win.append((ev.f, viol))
-                del win[:-stall_iters]
-                fs = [f for f, _ in win]
-                if (len(win) == stall_iters and max(v for _, v in win) <= stall_violation
-                        and max(fs) - min(fs) <= stall_rtol * max(abs(fs[-1]), 1e-12)):
-                    state["stalled"] = True
-                    opt.force_stop()
+                if stall_iters is not None:
+                    _progress(ev.f, viol)
             if viol < state["best_viol"]:
                 state["best_viol"], state["best_any_x"] = viol, x.copy()
         return ev
+
+    def _progress(f: float, viol: float) -> None:
+        """Count gradient evaluations since the best merit last improved (see the docstring)."""
+        merit = f + STALL_PENALTY * viol if viol <= stall_violation else np.inf
+        best = state["best_merit"]
+        if merit < best - stall_rtol * max(abs(best), 1e-12) or not np.isfinite(best):
+            state["since_gain"] = 0
+        else:
+            state["since_gain"] += 1
+        if merit < best:
+            state["best_merit"], state["best_merit_x"] = merit, state["last_x"]
+        if np.isfinite(state["best_merit"]) and state["since_gain"] >= stall_iters:
+            state["stalled"] = True
+            opt.force_stop()
 
     def objective(x: np.ndarray, grad: np.ndarray) -> float:
         ev = at(x, grad.size > 0)
@@ -229,10 +231,12 @@ def minimize(
 
     # Verify the returned point ourselves; fall back on the best feasible point seen.
     def rank(viol: float, f: float) -> tuple[int, float]:
-        return (0, f) if viol <= 0.0 else (1, viol)
+        if viol <= 0.0:
+            return (0, f)
+        return (1, f + STALL_PENALTY * viol) if viol <= stall_violation else (2, viol)
 
     best: tuple[float, float, np.ndarray] | None = None
-    seen = [state["best_x"], state["best_any_x"], state["last_x"]]
+    seen = [state["best_x"], state["best_merit_x"], state["best_any_x"], state["last_x"]]
     for x in [x_out] + [x for x in seen if x is not None]:
         x = np.clip(x, lower, upper)
         try:

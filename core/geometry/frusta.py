@@ -86,18 +86,19 @@ def ring_geometry(st: Stations, fronts: torch.Tensor, lengths: torch.Tensor, r_f
     return x, R
 
 
-def _moments(m: torch.Tensor, fx: torch.Tensor, sxx: torch.Tensor, syy: torch.Tensor) -> Moments:
+def _moments(m: torch.Tensor, fx: torch.Tensor, sxx: torch.Tensor | None = None,
+             syy: torch.Tensor | None = None) -> Moments:
     zero = torch.zeros_like(m)
     first = torch.stack([fx, zero, zero], -1)
-    second = torch.diag_embed(torch.stack([sxx, syy, syy], -1))
+    second = None if sxx is None else torch.diag_embed(torch.stack([sxx, syy, syy], -1))
     return Moments(m, first, second)
 
 
 def element_moments(st: Stations, fronts: torch.Tensor, lengths: torch.Tensor, r_front: torch.Tensor,
-                    r_back: torch.Tensor) -> tuple[Moments, Moments]:
+                    r_back: torch.Tensor, second: bool = True) -> tuple[Moments, Moments]:
     """(shell area moments, solid volume moments) of each element: m [..., S], first [..., S, 3],
-    second [..., S, 3, 3]. The solid of an element is the volume its bands enclose with the
-    axis (closing discs at its ends add no volume)."""
+    second [..., S, 3, 3] (None with second=False). The solid of an element is the volume its
+    bands enclose with the axis (closing discs at its ends add no volume)."""
     p = st.points_per_ring
     x, R = ring_geometry(st, fronts, lengths, r_front, r_back)
     xa, xb, Ra, Rb = x[..., st.band_a], x[..., st.band_b], R[..., st.band_a], R[..., st.band_b]
@@ -111,13 +112,16 @@ def element_moments(st: Stations, fronts: torch.Tensor, lengths: torch.Tensor, r
     R2 = Rt * Rt
     hw = (xa - xb)[..., None] * w
     a0 = (hw * R2).sum(-1)
-    solid = [kA * a0, kA * (hw * R2 * xt).sum(-1), kA * (hw * R2 * xt * xt).sum(-1), 0.5 * kJ * (hw * R2 * R2).sum(-1)]
+    solid = [kA * a0, kA * (hw * R2 * xt).sum(-1)]
+    if second:
+        solid += [kA * (hw * R2 * xt * xt).sum(-1), 0.5 * kJ * (hw * R2 * R2).sum(-1)]
     # shell: p s ∫w (1, x, x²) and p s/2 ∫(a² w + w³/12)
     c, sn = math.cos(math.pi / p), math.sin(math.pi / p)
     slant = torch.sqrt((xb - xa) ** 2 + (c * (Rb - Ra)) ** 2)
     wt = 2.0 * sn * Rt
     sw = (p * slant)[..., None] * w
-    shell = [(sw * wt).sum(-1), (sw * wt * xt).sum(-1), (sw * wt * xt * xt).sum(-1),
-             0.5 * (sw * (c * c * R2 * wt + wt**3 / 12.0)).sum(-1)]
+    shell = [(sw * wt).sum(-1), (sw * wt * xt).sum(-1)]
+    if second:
+        shell += [(sw * wt * xt * xt).sum(-1), 0.5 * (sw * (c * c * R2 * wt + wt**3 / 12.0)).sum(-1)]
     M = st.membership  # bands → elements
     return _moments(*[v @ M for v in shell]), _moments(*[v @ M for v in solid])

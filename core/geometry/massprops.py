@@ -48,18 +48,22 @@ def _faces(faces) -> torch.Tensor:
 class Moments:
     """Moments about the origin of a mass (or volume, or area) distribution.
 
-    Leading batch dimensions are allowed: m [...], first [..., 3], second [..., 3, 3]."""
+    Leading batch dimensions are allowed: m [...], first [..., 3], second [..., 3, 3].
+    `second` is None where only the mass and the centroid are wanted (the optimiser's
+    trim needs no inertia); operations then carry None along."""
 
     m: torch.Tensor  # [...]
     first: torch.Tensor  # [..., 3]  ∫ x dm
-    second: torch.Tensor  # [..., 3, 3]  ∫ x xᵀ dm
+    second: torch.Tensor | None  # [..., 3, 3]  ∫ x xᵀ dm
 
     def __add__(self, other: "Moments") -> "Moments":
-        return Moments(self.m + other.m, self.first + other.first, self.second + other.second)
+        second = None if self.second is None or other.second is None else self.second + other.second
+        return Moments(self.m + other.m, self.first + other.first, second)
 
     def scaled(self, k: ArrayLike) -> "Moments":
         k = _t(k)
-        return Moments(k * self.m, k[..., None] * self.first, k[..., None, None] * self.second)
+        second = None if self.second is None else k[..., None, None] * self.second
+        return Moments(k * self.m, k[..., None] * self.first, second)
 
     @property
     def centroid(self) -> torch.Tensor:
@@ -68,6 +72,8 @@ class Moments:
     def inertia(self, about: torch.Tensor | None = None) -> torch.Tensor:
         """Inertia tensor about `about` (default: the centroid): I = tr(S) 1 − S,
         S = ∫ (x − c)(x − c)ᵀ dm (parallel-axis theorem)."""
+        if self.second is None:
+            raise ValueError("these moments were computed without their second moments")
         c = self.centroid if about is None else _t(about)
         fc = self.first[..., :, None] * c[..., None, :]
         S = self.second - fc - fc.transpose(-1, -2) + self.m[..., None, None] * (c[..., :, None] * c[..., None, :])
@@ -81,18 +87,20 @@ class Moments:
     @staticmethod
     def stack(items: "list[Moments]") -> "Moments":
         """n distributions as one with a trailing item axis: m [..., n], first [..., n, 3]."""
-        return Moments(torch.stack([i.m for i in items], -1), torch.stack([i.first for i in items], -2),
-                       torch.stack([i.second for i in items], -3))
+        seconds = [i.second for i in items]
+        second = None if any(x is None for x in seconds) else torch.stack(seconds, -3)
+        return Moments(torch.stack([i.m for i in items], -1), torch.stack([i.first for i in items], -2), second)
 
     def take(self, idx: list[int]) -> "Moments":
         """The items `idx` of a stacked distribution."""
-        return Moments(self.m[..., idx], self.first[..., idx, :], self.second[..., idx, :, :])
+        second = None if self.second is None else self.second[..., idx, :, :]
+        return Moments(self.m[..., idx], self.first[..., idx, :], second)
 
     def weighted(self, k: ArrayLike) -> "Moments":
         """Σ_i k_i · item_i of a stacked distribution (k [..., n] or a scalar)."""
         k = _t(k)
-        return Moments((k * self.m).sum(-1), (k[..., None] * self.first).sum(-2),
-                       (k[..., None, None] * self.second).sum(-3))
+        second = None if self.second is None else (k[..., None, None] * self.second).sum(-3)
+        return Moments((k * self.m).sum(-1), (k[..., None] * self.first).sum(-2), second)
 
     @staticmethod
     def sum(items: "list[Moments]") -> "Moments":
@@ -101,8 +109,10 @@ class Moments:
             return Moments.zero()
         ms = torch.broadcast_tensors(*[i.m for i in items])
         fs = torch.broadcast_tensors(*[i.first for i in items])
-        ss = torch.broadcast_tensors(*[i.second for i in items])
-        return Moments(torch.stack(ms).sum(0), torch.stack(fs).sum(0), torch.stack(ss).sum(0))
+        second = None
+        if all(i.second is not None for i in items):
+            second = torch.stack(torch.broadcast_tensors(*[i.second for i in items])).sum(0)
+        return Moments(torch.stack(ms).sum(0), torch.stack(fs).sum(0), second)
 
 
 def _corners(v: torch.Tensor, f: torch.Tensor) -> torch.Tensor:

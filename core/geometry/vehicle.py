@@ -46,6 +46,7 @@ from core.geometry.hull import design_pressure, end_cap_thickness, pressure_hull
 from core.geometry.massprops import Moments, solid_moments, spheroid_added_mass, surface_moments
 from core.geometry.segments import Resolution
 from core.geometry.topology import HullTopology
+from core.geometry.smooth import smooth_amax, smooth_max, smooth_min
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,7 @@ class Vehicle:
     shell_mass: torch.Tensor  # pressure-hull walls + end caps
     length: torch.Tensor
     max_diameter: torch.Tensor
+    diameter_smooth: torch.Tensor  # max_diameter, smoothed (core/geometry/smooth.py)
     envelope_volume: torch.Tensor | None  # volume inside the outer mesh (includes flooded fairings; None with full=False)
     wall_thickness: torch.Tensor  # [H] per hull segment (m)
     part_masses: dict[str, torch.Tensor]
@@ -115,7 +117,7 @@ class _Lumps:
         c = torch.stack(self.centre, -2)  # [..., K, 3]
         first = (m[..., None] * c).sum(-2)
         if not second:
-            return Moments(m.sum(-1), first, torch.zeros(3, 3, dtype=DTYPE))
+            return Moments(m.sum(-1), first, None)
         d = torch.stack([torch.stack(x, -1) for x in self.central], -2).sum(-2)  # Σ central diagonals
         S = torch.diag_embed(d) + torch.einsum("...k,...ki,...kj->...ij", m, c, c)
         return Moments(m.sum(-1), first, S)
@@ -173,6 +175,7 @@ def assemble(
     radii = interface_radii(topo, theta)
     total_length = torch.stack(lengths, -1).sum(-1)
     max_diameter = 2.0 * torch.stack(radii, -1).amax(-1)
+    diameter_smooth = 2.0 * smooth_amax(radii)  # max_diameter without its kinks (for constraints)
     batch = total_length.shape  # () or (R,): R identical copies (see core.design.problem)
     zero = torch.zeros(batch, dtype=DTYPE)
     one = torch.ones(batch, dtype=DTYPE)
@@ -184,7 +187,7 @@ def assemble(
     # area moments of each element's surface (and, for frusta, the volume each encloses)
     if mass_model == "frusta":
         surf, enclosed = element_moments(template.stations, torch.stack(fronts, -1), torch.stack(lengths, -1),
-                                         r_front, r_back)
+                                         r_front, r_back, second=full)
     else:
         surf = Moments.stack([surface_moments(verts, template.faces[template.face_element == s]) for s in range(S)])
         stacked = torch.cat([verts, template.axis_points(corners)], dim=-2)
@@ -196,8 +199,10 @@ def assemble(
     cap_back = {s: zero for s in range(S)}
     placements: list[Placement] = []
     lumps, volumes = _Lumps(zero), _Lumps(zero)  # batteries, bay, end caps, thrusters; thruster volumes
-    r_out_max = torch.maximum(r_front[..., hull], r_back[..., hull])
-    r_out_min = torch.minimum(r_front[..., hull], r_back[..., hull])
+    # smoothed max/min of the end radii (core/geometry/smooth.py): exact for a straight
+    # segment, within 0.1 % of r for a tapered one, and SLSQP sees no kink at equal radii
+    r_out_max = smooth_max(r_front[..., hull], r_back[..., hull])
+    r_out_min = smooth_min(r_front[..., hull], r_back[..., hull])
     t_hull = wall_thickness(depth_m, r_out_max, material, rho)  # [..., H]
     t_wall = {s: t_hull[..., i] for i, s in enumerate(hull)}
     r_inner_min = {s: r_out_min[..., i] - t_hull[..., i] for i, s in enumerate(hull)}
@@ -335,6 +340,7 @@ def assemble(
         shell_mass=part_masses["shell"] + part_masses["end_caps"],
         length=total_length,
         max_diameter=max_diameter,
+        diameter_smooth=diameter_smooth,
         envelope_volume=envelope,
         wall_thickness=t_hull,
         part_masses={k: torch.broadcast_to(v, batch) for k, v in part_masses.items()},

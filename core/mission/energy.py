@@ -93,10 +93,10 @@ def transit_time(v_transit: Tensor, c: MissionConstants) -> Tensor:
 
 
 def propulsion_power(thrusts: Tensor, inflows: Tensor, disk_areas: Tensor, c: MissionConstants) -> Tensor:
-    """Σ over thrusters of the actuator-disk power (W); one entry per thruster row."""
-    if thrusts.numel() == 0:
-        return torch.zeros((), dtype=torch.float64)
-    return thruster_power(thrusts, inflows, c.rho, disk_areas, c.eta).sum()
+    """Σ over thrusters of the actuator-disk power (W); one entry per thruster row (last axis)."""
+    if thrusts.shape[-1] == 0:
+        return torch.zeros(thrusts.shape[:-1], dtype=torch.float64)
+    return thruster_power(thrusts, inflows, c.rho, disk_areas, c.eta).sum(-1)
 
 
 def survey_rate(v_survey: Tensor, c: MissionConstants) -> Tensor:
@@ -115,12 +115,13 @@ def sortie(
 ) -> Sortie:
     """The mission model for a vehicle moving along body x in both phases.
 
-    thrust_* [T]: thrust per thruster row (N); axial_direction [T]: the x
-    component of each thruster's unit direction, so inflow = v · d_x.
+    thrust_* [..., T]: thrust per thruster row (N); axial_direction [..., T]: the x
+    component of each thruster's unit direction, so inflow = v · d_x. Speeds and the
+    energy may carry the same leading batch dimensions.
     """
     t_transit = transit_time(v_transit, c)
-    p_transit = propulsion_power(thrust_transit, v_transit * axial_direction, disk_areas, c) + c.core_power_w
-    p_survey = (propulsion_power(thrust_survey, v_survey * axial_direction, disk_areas, c)
+    p_transit = propulsion_power(thrust_transit, v_transit[..., None] * axial_direction, disk_areas, c) + c.core_power_w
+    p_survey = (propulsion_power(thrust_survey, v_survey[..., None] * axial_direction, disk_areas, c)
                 + c.core_power_w + c.sonar_power_w)
     e_usable = c.usable_fraction * battery_energy_wh * WH_TO_J
     t_survey = (e_usable - p_transit * t_transit) / p_survey

@@ -118,3 +118,39 @@ def test_battery_energy_grows_with_the_mass_limit(grid):
 def test_deeper_rating_gives_a_hull_at_least_as_heavy(grid):
     assert grid[500, 1000]["shell_mass_kg"] >= (1 - TOL) * grid[500, 400]["shell_mass_kg"]
     assert grid[500, 1000]["sortie_rate_m2s"] <= (1 + TOL) * grid[500, 400]["sortie_rate_m2s"]
+
+
+# --- Fig. 3 trends on small seeded searches (the paper's method at a small budget) -----
+# Each cell is a seeded random search over TREND_TOPOLOGIES topologies. Cells draw
+# different topologies (the search seed mixes in mass and depth), so a trend holds up
+# to the search's sampling noise, taken as TREND_TOL (relative). The masses and depths
+# are spread far enough that the physics (rate ~ mass^0.4, wall ~ depth) dominates it.
+TREND_TOPOLOGIES = 6
+TREND_TOL = 0.05
+TREND_CELLS = ((300, 600), (1000, 600), (2000, 600), (1000, 400), (1000, 1000))
+
+
+@pytest.fixture(scope="module")
+def searched(mission):
+    return {cell: best_design(mission, *cell, topologies=TREND_TOPOLOGIES, seed=0, slsqp_max_iter=1000)["metrics"]
+            for cell in TREND_CELLS}
+
+
+def test_searched_survey_rate_rises_with_the_mass_limit(searched):
+    rates = [searched[m, 600]["sortie_rate_m2s"] for m in (300, 1000, 2000)]
+    for lo, hi in zip(rates, rates[1:]):
+        assert hi >= (1 - TREND_TOL) * lo, rates
+
+
+def test_searched_battery_energy_grows_with_the_mass_limit(searched):
+    energy = [searched[m, 600]["battery_energy_wh"] for m in (300, 1000, 2000)]
+    assert energy == sorted(energy) and energy[0] < energy[-1], energy
+
+
+def test_searched_hull_is_heavier_for_a_deeper_rating(searched):
+    shells = [searched[1000, d]["shell_mass_kg"] for d in (400, 600, 1000)]
+    for lo, hi in zip(shells, shells[1:]):
+        assert hi >= (1 - TREND_TOL) * lo, shells
+    assert shells[-1] > shells[0], shells  # 400 m → 1000 m: clearly heavier
+    rates = [searched[1000, d]["sortie_rate_m2s"] for d in (400, 600, 1000)]
+    assert rates[-1] <= (1 + TREND_TOL) * rates[0], rates
