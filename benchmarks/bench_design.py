@@ -1,6 +1,6 @@
 """Time per topology of the continuous optimisation (SLSQP, up to 1000 iterations), one core.
 
-    .venv/bin/python benchmarks/bench_design.py [--topologies 10] [--max-iter 1000] [--mass 500] [--depth 600]
+    .venv/bin/python benchmarks/bench_design.py [--topologies 20] [--max-iter 1000] [--mass 500] [--depth 600]
                                                 [--quality]
 
 Topologies: the grammar sampler's designs for seeds 0..N-1 (fixed). Split of the
@@ -8,6 +8,9 @@ time: C++ (the extension's hydro_wrench, timed by a wrapper around the module),
 torch (the rest of the model: geometry, trim, energy, forward and backward) and
 NLopt + driver (the rest of the wall time: SLSQP itself, initial point, bookkeeping).
 The paper's figure is 8 s per topology; the target here is a median ≤ 0.5 s.
+A topology's SLSQP iteration count is a chaotic function of small details, so the
+median of 10 topologies moves by ±20 % with any change to the model; the default is
+20, and the median of the first 10 is printed too (the set of the first session).
 
 --quality also re-runs every topology with the driver's stall rule off (SLSQP to its own
 tolerances or the evaluation limit) and prints how much survey rate the rule gives up.
@@ -53,7 +56,7 @@ class TimedNative:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--topologies", type=int, default=10)
+    ap.add_argument("--topologies", type=int, default=20)
     ap.add_argument("--max-iter", type=int, default=1000)
     ap.add_argument("--mass", type=float, default=500.0)
     ap.add_argument("--depth", type=float, default=600.0)
@@ -106,6 +109,8 @@ def main() -> None:
     tot = [sum(r[i] for r in rows) for i in range(4)]
     print(f"\nmedian per topology: {statistics.median(walls):.2f} s (mean {statistics.mean(walls):.2f} s, "
           f"{len(rows)} topologies, {args.mass:g} kg, {args.depth:g} m, up to {args.max_iter} SLSQP evaluations)")
+    if len(rows) > 10:
+        print(f"median of seeds 0-9 alone: {statistics.median(walls[:10]):.2f} s")
     print(f"split of the total {tot[0]:.1f} s: C++ {100 * tot[1] / tot[0]:.1f} %, torch {100 * tot[2] / tot[0]:.1f} %, "
           f"NLopt + driver {100 * tot[3] / tot[0]:.1f} %")
     print(f"median SLSQP iterations (gradient evaluations): {statistics.median(r[4] for r in rows):.0f}; "

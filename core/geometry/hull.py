@@ -34,8 +34,12 @@ def _t(x: Scalar) -> torch.Tensor:
 
 
 def _check_positive(name: str, x: torch.Tensor, unit: str) -> None:
+    if not x.requires_grad and x.ndim == 0:  # a plain number: no tensor ops needed
+        value = float(x)
+        if math.isfinite(value) and value > 0:
+            return
     v = x.detach()
-    if not bool(torch.all(torch.isfinite(v))) or bool(torch.any(v <= 0)):
+    if not bool(((v > 0) & (v < math.inf)).all()):  # NaN fails both comparisons
         bad = v.flatten()[~(torch.isfinite(v.flatten()) & (v.flatten() > 0))][0].item()
         raise InputError(name, f"must be finite and > 0 (allowed range (0, inf) {unit}), got {bad:g}")
 

@@ -24,7 +24,7 @@ SMOOTH_REL = 1e-3  # ε = 0.1 % of the mean magnitude: 0.3 mm on a 0.3 m radius
 
 def _excess(a: torch.Tensor, b: torch.Tensor, rel: float) -> torch.Tensor:
     """sqrt(((a − b)/2)² + ε²) − ε: |a − b|/2 smoothed, 0 at a = b."""
-    eps = rel * 0.5 * (a.abs() + b.abs())
+    eps = rel * 0.5 * (a + b).abs()  # the module's inputs are radii (≥ 0): = rel·(|a| + |b|)/2
     return torch.sqrt((0.5 * (a - b)) ** 2 + eps**2) - eps
 
 

@@ -92,11 +92,16 @@ def transit_time(v_transit: Tensor, c: MissionConstants) -> Tensor:
     return 2.0 * c.transit_distance_m / v_transit
 
 
+def propulsion_rows(thrusts: Tensor, inflows: Tensor, disk_areas: Tensor, c: MissionConstants) -> Tensor:
+    """The actuator-disk power (W) of each thruster row (last axis)."""
+    if thrusts.shape[-1] == 0:
+        return torch.zeros(thrusts.shape, dtype=torch.float64)
+    return thruster_power(thrusts, inflows, c.rho, disk_areas, c.eta)
+
+
 def propulsion_power(thrusts: Tensor, inflows: Tensor, disk_areas: Tensor, c: MissionConstants) -> Tensor:
     """Σ over thrusters of the actuator-disk power (W); one entry per thruster row (last axis)."""
-    if thrusts.shape[-1] == 0:
-        return torch.zeros(thrusts.shape[:-1], dtype=torch.float64)
-    return thruster_power(thrusts, inflows, c.rho, disk_areas, c.eta).sum(-1)
+    return propulsion_rows(thrusts, inflows, disk_areas, c).sum(-1)
 
 
 def survey_rate(v_survey: Tensor, c: MissionConstants) -> Tensor:
@@ -120,9 +125,13 @@ def sortie(
     energy may carry the same leading batch dimensions.
     """
     t_transit = transit_time(v_transit, c)
-    p_transit = propulsion_power(thrust_transit, v_transit[..., None] * axial_direction, disk_areas, c) + c.core_power_w
-    p_survey = (propulsion_power(thrust_survey, v_survey[..., None] * axial_direction, disk_areas, c)
-                + c.core_power_w + c.sonar_power_w)
+    # both phases' thrusters in one call (fewer tensor ops), then split per phase
+    T = thrust_transit.shape[-1]
+    rows = propulsion_rows(torch.cat([thrust_transit, thrust_survey], -1),
+                           torch.cat([v_transit[..., None] * axial_direction, v_survey[..., None] * axial_direction], -1),
+                           torch.cat([disk_areas, disk_areas], -1), c)
+    p_transit = rows[..., :T].sum(-1) + c.core_power_w
+    p_survey = rows[..., T:].sum(-1) + c.core_power_w + c.sonar_power_w
     e_usable = c.usable_fraction * battery_energy_wh * WH_TO_J
     t_survey = (e_usable - p_transit * t_transit) / p_survey
     r_survey = survey_rate(v_survey, c)

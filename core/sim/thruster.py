@@ -47,7 +47,7 @@ def thruster_power(thrust: float | Tensor, inflow: float | Tensor = 0.0, rho: fl
         raise InputError("eta", f"must be in (0, 1], got {eta}")
     t = torch.as_tensor(thrust, dtype=torch.float64)
     u = torch.as_tensor(inflow, dtype=torch.float64)
-    if not (torch.isfinite(t).all() and torch.isfinite(u).all()):
+    if not bool(torch.isfinite(t.detach() * u.detach()).all()):  # inf·0 and NaN are not finite either
         raise InputError("thrust", "thrust and inflow must be finite")
     tau, delta = THRUST_SMOOTHING_N, INFLOW_SMOOTHING_MS
     a = torch.abs(t)
