@@ -8,7 +8,8 @@ quadratic model then fails at every step and the run crawls. These replace them 
     smin(a, b) = (a + b)/2 − sqrt(((a − b)/2)² + ε²) + ε
 
 which are C^∞, exact where a = b (a straight segment gets the textbook wall and bore)
-and within ε of the true max/min everywhere: for a tapered segment the wall is sized
+and within ε of the true max/min everywhere (smax ≤ max, smin ≥ min; the gap grows from
+0 at a tie to ε far from it): for a tapered segment the wall is sized
 for a radius at most ε below its larger end (ε = 0.1 % of r, far inside the hull's
 1.5 safety factor) and the bore is at most ε larger than at its narrow end. ε is
 relative to the mean of |a| and |b| (SMOOTH_REL), so the error is scale-free.

@@ -123,3 +123,21 @@ def test_failures_inside_the_run_are_recorded(fig2, catalog):
     assert not res.feasible and res.reason
     res = optimize_topology(fig2, task, max_iter=50, should_stop=lambda: True, problem=prob)
     assert res.reason == "cancelled" and not res.feasible
+
+
+def test_a_singular_first_qp_is_retried_from_a_nudged_start(mirrored, catalog, monkeypatch):
+    """Main + mirrored pair at 2000 kg / 1000 m: from the initial point the pair sits at the
+    CG's x, the two phases' pitch equations differ by nothing SLSQP can move, and NLopt stops
+    at once ("roundoff limited"). The seeded nudge gets a feasible design, the same every run."""
+    from core.design import continuous
+
+    task = DesignTask(2000.0, 1000.0, catalog=catalog)
+    monkeypatch.setattr(continuous, "RESTARTS", 0)
+    stuck = optimize_topology(mirrored, task)
+    assert not stuck.feasible and stuck.iterations <= 2 and stuck.nlopt_message == "roundoff limited"
+    monkeypatch.undo()
+    res = optimize_topology(mirrored, task)
+    assert res.feasible, res.reason
+    assert res.iterations > 2
+    again = optimize_topology(mirrored, task)
+    assert again.theta == res.theta
