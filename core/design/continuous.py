@@ -8,7 +8,7 @@ from scratch at the returned θ (a positive NLopt code is not proof).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 import nlopt
@@ -53,7 +53,10 @@ def optimize_topology(
     theta0: dict[str, float] | None = None,
     problem: TopologyProblem | None = None,
     max_time_s: float | None = None,
+    stall: bool = True,
 ) -> ContinuousResult:
+    """SLSQP on one topology from `theta0` (default: `initial_theta`); `stall=False` turns
+    the driver's stall rule off (NLopt's own tolerances or `max_iter` end the run)."""
     t0 = time.perf_counter()
     prob = problem if problem is not None else TopologyProblem(design, task)
     th0 = theta0 if theta0 is not None else initial_theta(prob)
@@ -71,7 +74,8 @@ def optimize_topology(
     for attempt in range(RESTARTS + 1):
         res = minimize(evaluate, x0, np.zeros(len(prob.names)), np.ones(len(prob.names)),
                        prob.eq_tol, prob.ineq_tol, max_iter=max(max_iter - evaluations, 1), xtol_rel=XTOL_REL,
-                       ftol_rel=FTOL_REL, max_time_s=max_time_s, should_stop=should_stop, stall_iters=STALL_ITERS)
+                       ftol_rel=FTOL_REL, max_time_s=max_time_s, should_stop=should_stop,
+                       stall_iters=STALL_ITERS if stall else None)
         iterations += res.gradient_evaluations
         evaluations += res.evaluations
         # A singular QP subproblem at the very start (e.g. an extra thruster exactly at the CG's
@@ -118,6 +122,26 @@ def optimize_topology(
         reason=reason,
         eval_s=eval_time[0],
     )
+
+
+POLISH_MARGIN = 0.05  # the search polishes topologies within 5 % of its best objective
+
+
+def polish(design: Design, task: DesignTask, result: ContinuousResult, *, max_iter: int = 1000,
+           should_stop: Callable[[], bool] | None = None, problem: TopologyProblem | None = None,
+           max_time_s: float | None = None) -> ContinuousResult:
+    """SLSQP again from a stalled run's θ with the stall rule off and a fresh quasi-Newton
+    model: it recovers what the stall rule gave up (up to a few %, `bench_design --quality`)
+    where it matters, on the search's leading topologies. Returns the better feasible
+    result, its counts and times covering both runs."""
+    again = optimize_topology(design, task, max_iter=max_iter, should_stop=should_stop, theta0=result.theta,
+                              problem=problem, max_time_s=max_time_s, stall=False)
+    better = (again.feasible and again.objective is not None
+              and (result.objective is None or not result.feasible or again.objective < result.objective))
+    base = again if better else result
+    return replace(base, iterations=result.iterations + again.iterations,
+                   evaluations=result.evaluations + again.evaluations, wall_s=result.wall_s + again.wall_s,
+                   eval_s=result.eval_s + again.eval_s)
 
 
 PROJECTION_STEPS = 4

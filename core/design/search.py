@@ -2,6 +2,9 @@
 
 Topologies are drawn from the grammar's seeded sampler; each new one (by canonical
 hash) gets its continuous parameters from SLSQP; the best feasible design is kept.
+A topology whose result is within POLISH_MARGIN of the best so far is polished
+(`core.design.continuous.polish`: SLSQP again without the stall rule) before the
+comparison, so the leaders are converged fully and the rest cheaply.
 The search is a generator yielding one `TopologyRecord` per evaluated topology;
 a record carries the full design JSON when it is a new best.
 
@@ -18,7 +21,7 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from core.catalog import Catalog, load_catalog
-from core.design.continuous import ContinuousResult, optimize_topology
+from core.design.continuous import POLISH_MARGIN, ContinuousResult, optimize_topology, polish
 from core.design.lightest import lightest_vehicle
 from core.design.problem import DesignTask, TopologyProblem
 from core.design.records import TopologyRecord
@@ -150,8 +153,13 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
         common = dict(index=index, budget=budget, topology_hash=h, explanation=design.explain())
         try:
             remaining = None if wall_time_s is None else max(wall_time_s - (t0 - t_start), 1e-3)
-            res = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now,
-                                    problem=TopologyProblem(design, task), max_time_s=remaining)
+            prob = TopologyProblem(design, task)
+            res = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now, problem=prob,
+                                    max_time_s=remaining)
+            if res.feasible and res.objective is not None and res.objective < best_obj + POLISH_MARGIN * abs(best_obj):
+                remaining = None if wall_time_s is None else max(wall_time_s - (time.perf_counter() - t_start), 1e-3)
+                res = polish(design, task, res, max_iter=max_iter, should_stop=stop_now, problem=prob,
+                             max_time_s=remaining)
         except (AuvfleetError, ValueError, ArithmeticError, RuntimeError) as exc:
             yield TopologyRecord(**common, feasible=False, reason=f"{type(exc).__name__}: {exc}",
                                  wall_s=time.perf_counter() - t0, best_so_far_m2s=best_rate,

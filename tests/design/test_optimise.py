@@ -141,3 +141,21 @@ def test_a_singular_first_qp_is_retried_from_a_nudged_start(mirrored, catalog, m
     assert res.iterations > 2
     again = optimize_topology(mirrored, task)
     assert again.theta == res.theta
+
+
+def test_polish_recovers_what_the_stall_rule_gave_up(catalog):
+    """Sampler seed 8 at 500 kg / 600 m: the stall rule stops SLSQP about 3 % short; the
+    polish (SLSQP again from there, stall rule off) gets it back and never returns worse."""
+    from core.design.continuous import polish
+    from core.grammar import sample_design
+
+    task = DesignTask(500.0, 600.0, catalog=catalog)
+    design = sample_design(8, catalog=catalog)
+    first = optimize_topology(design, task)
+    assert first.feasible and first.nlopt_message == "stalled (converged)"
+    better = polish(design, task, first)
+    assert better.feasible, better.reason
+    assert better.objective < first.objective - 0.01 * abs(first.objective)
+    assert better.iterations > first.iterations and better.wall_s >= first.wall_s
+    same = polish(design, task, better)  # polishing a converged result changes little, never for the worse
+    assert same.objective <= better.objective
