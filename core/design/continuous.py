@@ -43,6 +43,11 @@ class ContinuousResult:
     reason: str | None = None
     eval_s: float = 0.0  # time inside the model (forward + backward)
 
+    @property
+    def stalled(self) -> bool:
+        """The driver's stall rule ended the run (see `polish`)."""
+        return self.nlopt_message == "stalled (converged)"
+
 
 def optimize_topology(
     design: Design,
@@ -124,7 +129,7 @@ def optimize_topology(
     )
 
 
-POLISH_MARGIN = 0.05  # the search polishes topologies within 5 % of its best objective
+POLISH_MARGIN = 0.02  # the search polishes stalled topologies within 2 % of its best objective
 
 
 def polish(design: Design, task: DesignTask, result: ContinuousResult, *, max_iter: int = 1000,

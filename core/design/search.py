@@ -2,9 +2,9 @@
 
 Topologies are drawn from the grammar's seeded sampler; each new one (by canonical
 hash) gets its continuous parameters from SLSQP; the best feasible design is kept.
-A topology whose result is within POLISH_MARGIN of the best so far is polished
-(`core.design.continuous.polish`: SLSQP again without the stall rule) before the
-comparison, so the leaders are converged fully and the rest cheaply.
+A topology whose run the stall rule ended, with a result within POLISH_MARGIN of the
+best so far, is polished (`core.design.continuous.polish`: SLSQP again without the
+stall rule) before the comparison, so the leaders are converged fully, the rest cheaply.
 The search is a generator yielding one `TopologyRecord` per evaluated topology;
 a record carries the full design JSON when it is a new best.
 
@@ -156,7 +156,8 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
             prob = TopologyProblem(design, task)
             res = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now, problem=prob,
                                     max_time_s=remaining)
-            if res.feasible and res.objective is not None and res.objective < best_obj + POLISH_MARGIN * abs(best_obj):
+            leading = res.objective is not None and res.objective < best_obj + POLISH_MARGIN * abs(best_obj)
+            if res.feasible and leading and res.stalled:
                 remaining = None if wall_time_s is None else max(wall_time_s - (time.perf_counter() - t_start), 1e-3)
                 res = polish(design, task, res, max_iter=max_iter, should_stop=stop_now, problem=prob,
                              max_time_s=remaining)
