@@ -59,6 +59,8 @@ class SlsqpResult:
 
 
 STALL_PENALTY = 10.0  # merit = f + 10 · violation (scaled units) for the stall rule
+INFEASIBLE_STALL_FACTOR = 3  # no near-feasible point and 3 × stall_iters without a 1 % lower violation
+INFEASIBLE_RTOL = 0.01
 
 _MESSAGES = {
     nlopt.SUCCESS: "success",
@@ -111,6 +113,10 @@ def minimize(
     Near a curved equality manifold SLSQP's full step is rejected by its own merit
     function again and again (the Maratos effect) and the run crawls with a tiny
     accepted step; the caller's final projection onto the constraints is cheaper.
+    While no point within `stall_violation` of feasible has been seen, the run stops
+    ("stalled (infeasible)") once INFEASIBLE_STALL_FACTOR × `stall_iters` gradient
+    evaluations have not lowered the smallest violation by INFEASIBLE_RTOL (relative): a
+    topology that cannot carry its mission otherwise spends the whole evaluation budget.
     """
     t0 = time.perf_counter()
     x0 = np.clip(np.asarray(x0, dtype=float), lower, upper)
@@ -120,7 +126,8 @@ def minimize(
     opt = nlopt.opt(nlopt.LD_SLSQP, n)
     state: dict = {"key": None, "ev": None, "n_eval": 0, "n_grad": 0, "reason": None,
                    "best_x": None, "best_f": np.inf, "best_viol": np.inf, "best_any_x": None,
-                   "stalled": False, "last_x": None, "best_merit": np.inf, "best_merit_x": None, "since_gain": 0}
+                   "stalled": False, "last_x": None, "best_merit": np.inf, "best_merit_x": None, "since_gain": 0,
+                   "best_grad_viol": np.inf, "since_viol_gain": 0}
 
     def stop(reason: str | None) -> None:
         if state["reason"] is None:
@@ -160,6 +167,15 @@ def minimize(
 
     def _progress(f: float, viol: float) -> None:
         """Count gradient evaluations since the best merit last improved (see the docstring)."""
+        if not np.isfinite(state["best_merit"]):  # nowhere near feasible yet: is the violation falling?
+            if viol < state["best_grad_viol"] * (1.0 - INFEASIBLE_RTOL):
+                state["best_grad_viol"], state["since_viol_gain"] = viol, 0
+            else:
+                state["since_viol_gain"] += 1
+            if state["since_viol_gain"] >= INFEASIBLE_STALL_FACTOR * stall_iters and viol > stall_violation:
+                state["stalled"] = "infeasible"
+                opt.force_stop()
+                return
         merit = f + STALL_PENALTY * viol if viol <= stall_violation else np.inf
         best = state["best_merit"]
         if merit < best - stall_rtol * max(abs(best), 1e-12) or not np.isfinite(best):
@@ -169,7 +185,7 @@ def minimize(
         if merit < best:
             state["best_merit"], state["best_merit_x"] = merit, state["last_x"]
         if np.isfinite(state["best_merit"]) and state["since_gain"] >= stall_iters:
-            state["stalled"] = True
+            state["stalled"] = "converged"
             opt.force_stop()
 
     def objective(x: np.ndarray, grad: np.ndarray) -> float:
@@ -261,7 +277,7 @@ def minimize(
         evaluations=int(state["n_eval"]),
         gradient_evaluations=int(state["n_grad"]),
         nlopt_code=code,
-        nlopt_message="stalled (converged)" if state["stalled"] else _MESSAGES.get(code, str(code)),
+        nlopt_message=f"stalled ({state['stalled']})" if state["stalled"] else _MESSAGES.get(code, str(code)),
         wall_s=time.perf_counter() - t0,
         reason=state["reason"],
     )

@@ -219,7 +219,10 @@ def assemble(
             (first, fronts[first], ends[first][0], -1.0),
             (last, fronts[last] - lengths[last], ends[last][1], +1.0),
         ):
-            a = r_out - t_wall[s]
+            # cap radius r − t; where the wall is thicker than this end (a tapered segment whose
+            # wall fit constraint is violated anyway) softplus keeps it > 0 so the model stays
+            # defined for SLSQP; exact (to 2e-9 m) for any cap above 2 mm
+            a = torch.nn.functional.softplus(r_out - t_wall[s], beta=1e4, threshold=20.0)
             tc = end_cap_thickness(depth_m, a, material, rho)
             m = material.density_kg_m3 * math.pi * a**2 * tc
             centre = torch.stack([x_face + sign * 0.5 * tc, zero, zero], dim=-1)

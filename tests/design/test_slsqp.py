@@ -85,3 +85,23 @@ def test_should_stop_cancels_promptly():
                    should_stop=lambda: len(calls) >= 2)
     assert res.reason == "cancelled"
     assert res.evaluations == 2
+
+
+def test_a_hopeless_problem_stalls_instead_of_using_the_whole_budget():
+    """x0² + x1² + 1 = 0 has no solution (the violation is at least 1): with the stall rule the
+    run stops once 3 × stall_iters gradient evaluations bring the violation no lower."""
+    def evaluate(x, grad):
+        eq = np.array([x[0] ** 2 + x[1] ** 2 + 1.0])
+        f = float(np.sin(3 * x[2]) + 0.1 * x @ x)
+        if not grad:
+            return Evaluation(f, eq, np.zeros(0))
+        df = 0.2 * x + np.array([0.0, 0.0, 3 * np.cos(3 * x[2])])
+        return Evaluation(f, eq, np.zeros(0), df, np.array([[2 * x[0], 2 * x[1], 0.0]]), np.zeros((0, 3)))
+
+    x0 = np.array([2.0, 1.0, 0.3])
+    free = minimize(evaluate, x0, LO, HI, np.full(1, 1e-9), np.zeros(0), max_iter=400)
+    res = minimize(evaluate, x0, LO, HI, np.full(1, 1e-9), np.zeros(0), max_iter=400, stall_iters=4)
+    assert not res.feasible and res.nlopt_message == "stalled (infeasible)"
+    assert res.gradient_evaluations < free.gradient_evaluations
+    assert res.max_violation == pytest.approx(free.max_violation, rel=0.05)  # nothing much was missed
+    assert res.max_violation >= 1.0 - 1e-6
