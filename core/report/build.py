@@ -73,7 +73,8 @@ def comparison(run: RunData) -> list[ComparisonRow]:
         "seconds per topology (≤ 1000 SLSQP iterations)", _fmt(paper.SECONDS_PER_TOPOLOGY),
         _fmt(statistics.median(per_topo), 2) if per_topo else "—",
         "hand-derived C++ Jacobians, a coarse optimisation mesh, the wrench computed once per θ "
-        "(it scales with v² in straight flight) and SLSQP stopping at convergence.",
+        "(it scales with v² in straight flight), no kinks in the model, and SLSQP stopped by a "
+        "stall rule once it crawls, with the search's leaders polished (docs/internals.md).",
     ))
     solver_s = ((run.fleet or {}).get("solver") or {}).get("seconds")
     rows.append(ComparisonRow(

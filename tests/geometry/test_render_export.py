@@ -113,3 +113,21 @@ def test_search_result_json_and_its_depth(tmp_path):
     assert depth_of(data, 250.0) == 250.0
     assert depth_of({}, None) == 100.0
     assert main(["export", str(path), "-o", str(tmp_path / "r.stl")]) == 0
+
+
+def test_render_uses_the_mesh_the_design_was_measured_on(catalog):
+    """A design record's metrics hold on its optimisation mesh; the picture (mass, volume in
+    its title) is drawn on that mesh, so it shows the record's 200.0 kg, not the fine mesh's."""
+    from core.design.problem import OPTIMISATION_MESH
+    from core.geometry.segments import Resolution
+    from services.cli.cmd_render import recorded_resolution
+
+    rec = {"metrics": {"mesh_resolution": dict(vars(OPTIMISATION_MESH))}}
+    assert recorded_resolution(rec) == OPTIMISATION_MESH
+    assert recorded_resolution({"metrics": {}}) is None and recorded_resolution([]) is None
+    assert recorded_resolution({"metrics": {"mesh_resolution": {"colour": 3}}}) is None
+    d = Design.from_json(json.loads(example("remus_like").read_text()))
+    coarse = assemble(d, d.theta, depth_m=100.0, catalog=catalog, resolution=recorded_resolution(rec))
+    fine = assemble(d, d.theta, depth_m=100.0, catalog=catalog)
+    assert isinstance(OPTIMISATION_MESH, Resolution)
+    assert float(coarse.mass) != pytest.approx(float(fine.mass), rel=1e-6)  # the choice matters
