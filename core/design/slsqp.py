@@ -107,7 +107,7 @@ def minimize(
     """Minimise f(x) s.t. eq(x) = 0 (± eq_tol), ineq(x) ≤ ineq_tol, lower ≤ x ≤ upper.
 
     `max_iter` bounds the number of objective evaluations NLopt makes. With
-    `stall_iters`, the run also stops ("stalled") once `stall_iters` gradient
+    `stall_iters`, the run also stops ("stalled (converged)") once `stall_iters` gradient
     evaluations in a row have not improved the best merit f + STALL_PENALTY·violation
     (over points with violation ≤ `stall_violation`) by `stall_rtol` relative.
     Near a curved equality manifold SLSQP's full step is rejected by its own merit
