@@ -34,3 +34,19 @@ class TopologyRecord(BaseModel):
     # the paper's Fig. 3 "survey rate"), of this topology and of the best so far.
     sortie_rate_m2s: float | None = None
     best_sortie_rate_m2s: float | None = None
+
+
+def recorded_resolution(design_json: Any):  # noqa: ANN201
+    """The mesh a design record's metrics hold on (`metrics.mesh_resolution` of the design
+    JSON), so pictures and exported meshes match the record; None (the default mesh) if the
+    record does not say."""
+    from core.geometry.segments import Resolution
+
+    metrics = design_json.get("metrics") if isinstance(design_json, dict) else None
+    res = metrics.get("mesh_resolution") if isinstance(metrics, dict) else None
+    if not isinstance(res, dict):
+        return None
+    try:
+        return Resolution(**res)
+    except (TypeError, ValueError):
+        return None

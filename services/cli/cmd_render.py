@@ -51,26 +51,13 @@ def depth_of(data: Any, override: float | None) -> float:
     return depth
 
 
-def recorded_resolution(data):  # noqa: ANN001, ANN201
-    """The mesh a design's metrics were computed on (design JSON `metrics.mesh_resolution`), so
-    the picture's mass and volume are the record's; None (the default mesh) if absent."""
-    from core.geometry.segments import Resolution
-
-    res = (data.get("metrics") or {}).get("mesh_resolution") if isinstance(data, dict) else None
-    if not isinstance(res, dict):
-        return None
-    try:
-        return Resolution(**res)
-    except (TypeError, ValueError):
-        return None
-
-
 def add_depth_option(parser) -> None:
     parser.add_argument("--depth-m", type=float, default=None,
                         help="depth rating for the hull walls (default: from the file, else 100 m)")
 
 
 def run(args) -> int:
+    from core.design.records import recorded_resolution
     from core.report.render import render_design
 
     design, data = load_design_file(args.design)

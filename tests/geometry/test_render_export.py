@@ -120,7 +120,7 @@ def test_render_uses_the_mesh_the_design_was_measured_on(catalog):
     its title) is drawn on that mesh, so it shows the record's 200.0 kg, not the fine mesh's."""
     from core.design.problem import OPTIMISATION_MESH
     from core.geometry.segments import Resolution
-    from services.cli.cmd_render import recorded_resolution
+    from core.design.records import recorded_resolution
 
     rec = {"metrics": {"mesh_resolution": dict(vars(OPTIMISATION_MESH))}}
     assert recorded_resolution(rec) == OPTIMISATION_MESH
