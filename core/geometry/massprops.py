@@ -160,18 +160,28 @@ def _central(mass: torch.Tensor, centre: torch.Tensor, diag: list[torch.Tensor])
     return Moments(torch.broadcast_to(mass, centre.shape[:-1]), mass[..., None] * centre, S)
 
 
+def cylinder_central(mass: torch.Tensor, radius: torch.Tensor, length: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    """Central (∫x², ∫y², ∫z²) dm of a solid cylinder along x: (m l²/12, m r²/4, m r²/4)."""
+    rr = mass * radius**2 / 4.0
+    return mass * length**2 / 12.0, rr, rr
+
+
+def disc_central(mass: torch.Tensor, radius: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    """Central (∫x², ∫y², ∫z²) dm of a thin disc in the y–z plane: (0, m r²/4, m r²/4)."""
+    rr = mass * radius**2 / 4.0
+    return torch.zeros_like(rr), rr, rr
+
+
 def solid_cylinder_moments(mass: ArrayLike, centre: ArrayLike, radius: ArrayLike, length: ArrayLike) -> Moments:
-    """Solid cylinder along x: central ∫x² = m l²/12, ∫y² = ∫z² = m r²/4."""
-    m, r, L = _t(mass), _t(radius), _t(length)
-    rr = m * r**2 / 4.0
-    return _central(m, centre, [m * L**2 / 12.0, rr, rr])
+    """Solid cylinder along x (`cylinder_central`)."""
+    m = _t(mass)
+    return _central(m, centre, list(cylinder_central(m, _t(radius), _t(length))))
 
 
 def thin_disc_moments(mass: ArrayLike, centre: ArrayLike, radius: ArrayLike) -> Moments:
-    """Thin disc in the y–z plane: central ∫y² = ∫z² = m r²/4."""
-    m, r = _t(mass), _t(radius)
-    rr = m * r**2 / 4.0
-    return _central(m, centre, [torch.zeros_like(rr), rr, rr])
+    """Thin disc in the y–z plane (`disc_central`)."""
+    m = _t(mass)
+    return _central(m, centre, list(disc_central(m, _t(radius))))
 
 
 def point_moments(mass: ArrayLike, position: ArrayLike) -> Moments:

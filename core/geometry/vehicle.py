@@ -43,7 +43,14 @@ from core.geometry.cage import (
 )
 from core.geometry.frusta import element_moments
 from core.geometry.hull import design_pressure, end_cap_thickness, pressure_hull_groups, wall_thickness
-from core.geometry.massprops import Moments, solid_moments, spheroid_added_mass, surface_moments
+from core.geometry.massprops import (
+    Moments,
+    cylinder_central,
+    disc_central,
+    solid_moments,
+    spheroid_added_mass,
+    surface_moments,
+)
 from core.geometry.segments import Resolution
 from core.geometry.topology import HullTopology
 from core.geometry.smooth import smooth_amax, smooth_max, smooth_min
@@ -226,8 +233,7 @@ def assemble(
             tc = end_cap_thickness(depth_m, a, material, rho)
             m = material.density_kg_m3 * math.pi * a**2 * tc
             centre = torch.stack([x_face + sign * 0.5 * tc, zero, zero], dim=-1)
-            rr = m * a**2 / 4.0  # thin disc in the y–z plane
-            lumps.add("end_caps", m, centre, (zero, rr, rr))
+            lumps.add("end_caps", m, centre, disc_central(m, a))
             placements.append(Placement("end_cap", topo.segments[s].node_id, centre, a, tc))
             if sign < 0:
                 cap_front[s] = tc
@@ -280,8 +286,7 @@ def assemble(
             before = before + l
             zc = r_inner_min[s] - r  # resting on the bottom of the bore (z down)
             centre = torch.stack([xc, zero, zc], dim=-1)
-            rr = m * r**2 / 4.0  # solid cylinder along x
-            lumps.add("batteries" if kind == "battery" else "bay", m, centre, (m * l**2 / 12.0, rr, rr))
+            lumps.add("batteries" if kind == "battery" else "bay", m, centre, cylinder_central(m, r, l))
             placements.append(Placement(kind, spec.node_id, centre, r, l))
 
     # --- thrusters ---------------------------------------------------------------
