@@ -137,6 +137,9 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
     def out_of_time() -> bool:
         return wall_time_s is not None and time.perf_counter() - t_start >= wall_time_s
 
+    def time_left() -> float | None:
+        return None if wall_time_s is None else max(wall_time_s - (time.perf_counter() - t_start), 1e-3)
+
     def stop_now() -> bool:
         return (should_stop is not None and should_stop()) or out_of_time()
 
@@ -152,15 +155,13 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
         t0 = time.perf_counter()
         common = dict(index=index, budget=budget, topology_hash=h, explanation=design.explain())
         try:
-            remaining = None if wall_time_s is None else max(wall_time_s - (t0 - t_start), 1e-3)
             prob = TopologyProblem(design, task)
             res = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now, problem=prob,
-                                    max_time_s=remaining)
+                                    max_time_s=time_left())
             leading = res.objective is not None and res.objective < best_obj + POLISH_MARGIN * abs(best_obj)
             if res.feasible and leading and res.stalled:
-                remaining = None if wall_time_s is None else max(wall_time_s - (time.perf_counter() - t_start), 1e-3)
                 res = polish(design, task, res, max_iter=max_iter, should_stop=stop_now, problem=prob,
-                             max_time_s=remaining)
+                             max_time_s=time_left())
         except (AuvfleetError, ValueError, ArithmeticError, RuntimeError) as exc:
             yield TopologyRecord(**common, feasible=False, reason=f"{type(exc).__name__}: {exc}",
                                  wall_s=time.perf_counter() - t0, best_so_far_m2s=best_rate,

@@ -99,11 +99,6 @@ def propulsion_rows(thrusts: Tensor, inflows: Tensor, disk_areas: Tensor, c: Mis
     return thruster_power(thrusts, inflows, c.rho, disk_areas, c.eta)
 
 
-def propulsion_power(thrusts: Tensor, inflows: Tensor, disk_areas: Tensor, c: MissionConstants) -> Tensor:
-    """Σ over thrusters of the actuator-disk power (W); one entry per thruster row (last axis)."""
-    return propulsion_rows(thrusts, inflows, disk_areas, c).sum(-1)
-
-
 def survey_rate(v_survey: Tensor, c: MissionConstants) -> Tensor:
     return v_survey * c.swath_m * (1.0 - c.overlap)
 
