@@ -253,8 +253,12 @@ def minimize(
 
     best: tuple[float, float, np.ndarray] | None = None
     seen = [state["best_x"], state["best_merit_x"], state["best_any_x"], state["last_x"]]
+    checked: set[bytes] = set()
     for x in [x_out] + [x for x in seen if x is not None]:
         x = np.clip(x, lower, upper)
+        if x.tobytes() in checked:  # these often coincide; each point is re-checked once
+            continue
+        checked.add(x.tobytes())
         try:
             ev = evaluate(x, False)
         except Exception:
