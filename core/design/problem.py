@@ -54,6 +54,7 @@ MASS_TOL = 1e-6  # relative
 FIT_TOL = 1e-6  # m
 SURVEY_TOL = 0.0  # h
 BG_MIN_FRACTION = 0.005  # BG ≥ 0.5 % of the maximum diameter
+EVALUATORS = ("native", "torch")
 
 # The optimiser's mass properties: closed-form frusta, equal to the mesh reference to
 # roundoff (tests/geometry/test_frusta.py); metrics and rigid bodies use the mesh.
@@ -92,6 +93,9 @@ class DesignTask:
     physics: Physics = PAPER
     catalog: Catalog | None = None
     resolution: Resolution = OPTIMISATION_MESH
+    # "native": the C++ evaluation (core.design.native, the optimiser's default);
+    # "torch": the reference model below (debugging, benchmarks). Same values and Jacobians.
+    evaluator: str = "native"
 
     @property
     def curves(self) -> DragCurves:
@@ -110,17 +114,19 @@ class DesignTask:
             raise InputError("depth_m", f"must be in (0, 11000] m, got {self.depth_m!r}")
         if not isinstance(self.physics, Physics):
             raise InputError("physics", "must be a core.physics.Physics preset")
+        if self.evaluator not in EVALUATORS:
+            raise InputError("evaluator", f"must be one of {list(EVALUATORS)}, got {self.evaluator!r}")
         if self.catalog is None:
             object.__setattr__(self, "catalog", load_catalog())
 
     @classmethod
     def from_mission(cls, mission: Any, mass_limit_kg: float, depth_m: float, *,
                      catalog: Catalog | None = None, resolution: Resolution = OPTIMISATION_MESH,
-                     physics: Physics | None = None) -> DesignTask:
+                     physics: Physics | None = None, evaluator: str = "native") -> DesignTask:
         """The mission's physics preset, unless `physics` overrides it (the ablation study)."""
         chosen = physics if physics is not None else physics_preset(getattr(mission, "physics", "paper"))
         return cls(mass_limit_kg, depth_m, MissionConstants.from_mission(mission), chosen, catalog,
-                   resolution=resolution)
+                   resolution=resolution, evaluator=evaluator)
 
 
 @dataclass(frozen=True)
