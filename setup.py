@@ -6,7 +6,7 @@ from setuptools import setup
 
 ext = Pybind11Extension(
     "core.sim._native",
-    sources=["core/sim/native/bindings.cpp"],
+    sources=["core/sim/native/bindings.cpp", "core/sim/native/design_bindings.cpp"],
     include_dirs=["core/sim/native"],
     depends=sorted(glob("core/sim/native/*.hpp")),  # a header edit rebuilds the extension
     cxx_std=17,

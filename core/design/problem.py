@@ -29,6 +29,7 @@ import numpy as np
 import torch
 
 from core.catalog import Catalog, load_catalog
+from core.design.native import native_evaluator
 from core.design.slsqp import Evaluation
 from core.errors import InputError
 from core.geometry.cage import CheckedTheta, build_template
@@ -180,6 +181,8 @@ class TopologyProblem:
         self.n_ineq = 3 + len(self.fit_names)
         self.eq_tol = np.full(self.n_eq, TRIM_TOL)
         self.ineq_tol = np.array([SURVEY_TOL, MASS_TOL, FIT_TOL] + [FIT_TOL] * len(self.fit_names))
+        # the C++ evaluation of the same rows (core.design.native), built once per topology
+        self.native = native_evaluator(self) if task.evaluator == "native" else None
 
     # ---- parameters ----------------------------------------------------------
     def default_theta(self) -> dict[str, float]:
@@ -291,7 +294,10 @@ class TopologyProblem:
         return yv, g.numpy()
 
     def evaluate(self, x: np.ndarray, need_grad: bool) -> Evaluation:
-        """One forward at x; with need_grad, the full Jacobian from one reverse pass (`jacobian`)."""
+        """One forward at x; with need_grad, the full Jacobian: one native call (the default), or
+        the torch model's reverse pass (`jacobian`) with `task.evaluator == "torch"`."""
+        if self.native is not None:
+            return self._native_evaluate(x, need_grad)
         if need_grad:
             yv, jac = self.jacobian(np.asarray(x, dtype=float))
             m = 1 + self.n_eq
@@ -300,6 +306,19 @@ class TopologyProblem:
             y = self.scaled(self.outputs(torch.from_numpy(self._theta_of(x))))
         yv = y.numpy()
         return Evaluation(float(yv[0]), yv[1:1 + self.n_eq].copy(), yv[1 + self.n_eq:].copy())
+
+    def _native_evaluate(self, x: np.ndarray, need_grad: bool) -> Evaluation:
+        try:
+            y, jac = self.native.evaluate(x, need_grad)
+        except ValueError as exc:  # "theta[k]: <message>" or "x: <message>"
+            where, _, msg = str(exc).partition(": ")
+            if where.startswith("theta["):
+                raise InputError(self.names[int(where[6:-1])], msg) from None
+            raise InputError(where, msg) from None
+        m = 1 + self.n_eq
+        if jac is None:
+            return Evaluation(float(y[0]), y[1:m], y[m:])
+        return Evaluation(float(y[0]), y[1:m], y[m:], jac[0], jac[1:m], jac[m:])
 
     # ---- reports -------------------------------------------------------------
     def evaluate_theta(self, theta: dict[str, float]) -> Outputs:

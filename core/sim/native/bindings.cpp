@@ -437,6 +437,8 @@ F64 mass_matrix(const py::object& mass, const py::object& inertia, const py::obj
 
 }  // namespace
 
+void bind_design(py::module_& m);  // design_bindings.cpp
+
 PYBIND11_MODULE(_native, m) {
   m.doc() = "auvfleet native simulator: hull hydrodynamics with hand-derived Jacobians, "
             "rigid-body dynamics and RK4 rollouts (NumPy float64 in and out).";
@@ -472,4 +474,5 @@ PYBIND11_MODULE(_native, m) {
   m.def("rollout", &rollout, py::arg("state0"), py::arg("thrusts"), py::arg("dt"),
         py::arg("n_steps"), BODY_PYARGS,
         "n_steps RK4 steps from state0; thrusts [T] (held) or [n_steps, T]; returns [n_steps+1, 12].");
+  bind_design(m);
 }

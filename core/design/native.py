@@ -1,0 +1,128 @@
+"""The native design evaluation: one C++ call per x gives every row of `TopologyProblem` and its
+Jacobian (core/sim/native/design_eval.hpp; docs/model.md §Optimiser).
+
+`native_spec(problem)` flattens what is fixed for one topology and one task (the chain, the
+mesh template, the rings, the packing order, the thruster rows, the physics preset and the
+mission constants) into the dict `_native.DesignEvaluator` is built from, once per topology.
+The torch model of core/design/problem.py stays the reference: tests/design/test_native_eval.py
+compares values and Jacobians on random topologies under both presets.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from core.geometry.hull import SAFETY_FACTOR, design_pressure, pressure_hull_groups
+from core.geometry.smooth import SMOOTH_REL
+from core.mission.energy import WH_TO_J
+from core.sim import _native, thruster
+from core.sim.resistance import RE_MIN, resistance_params, uses_resistance
+
+if TYPE_CHECKING:
+    from core.design.problem import TopologyProblem
+
+KIND = {"nose": 0, "hull": 1, "tail": 2}
+MAX_PARAMETERS = 128  # the extension's largest dual-number capacity
+SOFTPLUS_BETA, SOFTPLUS_THRESHOLD = 1e4, 20.0  # core.geometry.vehicle's cap-radius softplus
+
+
+def native_spec(prob: TopologyProblem) -> dict[str, Any]:
+    """The `_native.DesignEvaluator` spec of a `TopologyProblem` (see design_bindings.cpp)."""
+    from core.design import problem as P  # the problem's constants (problem.py imports this module)
+
+    task, cat, topo, idx = prob.task, prob.catalog, prob.topology, prob.index
+    phys, c = task.physics, task.constants
+    kinds = [s.kind for s in topo.segments]
+    tpl, st = prob.template, prob.template.stations
+    material, fairing = cat.hull_material(None), cat.fairing_material()
+
+    items: dict[str, list] = {k: [] for k in ("segment", "battery", "len_idx", "pos_idx", "length", "radius",
+                                              "mass", "density", "fraction", "specific_energy")}
+
+    def add_item(segment: int, battery: bool, len_idx: int, pos_idx: int, length: float = 0.0,
+                 radius: float = 0.0, mass: float = 0.0, density: float = 0.0, fraction: float = 0.0,
+                 energy: float = 0.0) -> None:
+        for k, v in zip(items, (segment, int(battery), len_idx, pos_idx, length, radius, mass, density, fraction,
+                                energy)):
+            items[k].append(v)
+
+    # packing order (core.geometry.vehicle.assemble): by segment; the bay first, then batteries as listed
+    contents: dict[int, list] = {topo.bay.segment: [("bay", topo.bay)]}
+    for b in topo.batteries:
+        contents.setdefault(b.segment, []).append(("battery", b))
+    for s, entries in sorted(contents.items()):
+        for kind, spec in entries:
+            if kind == "bay":
+                bay = cat.bay(spec.model)
+                add_item(s, False, -1, idx[f"bay{spec.node_id}.pos"], bay.length_m, 0.5 * bay.diameter_m,
+                         bay.mass_kg)
+            else:
+                bat = cat.battery(spec.model)
+                add_item(s, True, idx[f"bat{spec.node_id}.length"], idx[f"bat{spec.node_id}.pos"],
+                         density=bat.density_kg_m3, fraction=bat.diameter_fraction,
+                         energy=bat.specific_energy_wh_per_kg)
+
+    thr: dict[str, list] = {k: [] for k in ("mode", "segment", "pos_idx", "angle_idx", "mass", "volume")}
+    for t in topo.thrusters:
+        model = cat.thruster(t.model)
+        mode = 0 if t.main else (2 if t.mirrored else 1)
+        pos = 0 if t.main else idx[f"thr{t.node_id}.pos"]
+        ang = 0 if t.main else idx[f"thr{t.node_id}.angle"]
+        for k, v in zip(thr, (mode, t.segment, pos, ang, model.mass_kg, model.volume_m3)):
+            thr[k].append(v)
+
+    hydro, hull = phys.hydro, phys.hull
+    groups = pressure_hull_groups(kinds)
+    n_fit = len(prob.fit_names)
+    return {
+        "lower": prob.lower, "span": prob.span, "positive": prob.positive.astype(np.int64),
+        "kind": np.array([KIND[k] for k in kinds]),
+        "len_idx": np.array([idx[f"seg{s.node_id}.length"] for s in topo.segments]),
+        "rad_idx": np.array([idx[f"iface{k}.radius"] for k in range(len(kinds) - 1)]),
+        "local": tpl.local, "vert_el": tpl.vertex_element, "faces": tpl.faces,
+        "points_per_ring": st.points_per_ring, "st_u": st.u, "st_rho": st.rho, "st_el": st.element,
+        "band_a": st.band_a, "band_b": st.band_b,
+        "band_el": st.membership.numpy().argmax(axis=1),
+        "pressure": float(design_pressure(task.depth_m, c.rho, SAFETY_FACTOR)),
+        "mat_density": material.density_kg_m3, "yield": material.yield_strength_pa,
+        "youngs": material.youngs_modulus_pa, "poisson": material.poisson_ratio,
+        "fair_density": fairing.density_kg_m3, "fair_thickness": fairing.thickness_m,
+        "finite_length": hull.buckling == "finite_length", "hemi": hull.end_caps == "hemispherical",
+        "knockdown": hull.knockdown, "cap_knockdown": hull.cap_knockdown,
+        "smooth_rel": SMOOTH_REL, "softplus_beta": SOFTPLUS_BETA, "softplus_threshold": SOFTPLUS_THRESHOLD,
+        "groups": np.array([i for g in groups for i in g], dtype=np.int64),
+        **{f"item_{k}": np.array(v, dtype=np.float64 if k in ("length", "radius", "mass", "density", "fraction",
+                                                                "specific_energy") else np.int64)
+           for k, v in items.items()},
+        **{f"thr_{k}": np.array(v, dtype=np.float64 if k in ("mass", "volume") else np.int64)
+           for k, v in thr.items()},
+        "row_thrust_t": prob.rows_transit.numpy(), "row_thrust_s": prob.rows_survey.numpy(),
+        "row_disk": prob.disk_areas.numpy(), "row_body": prob.thruster_diameters.numpy(),
+        "per_triangle": hydro.per_triangle, "resistance": uses_resistance(hydro),
+        "ittc": hydro.friction == "ittc57", "hoerner": hydro.form_factor == "hoerner",
+        "curves": hydro.curves.as_array(), "resist_params": resistance_params(hydro),
+        "rho": c.rho, "nu_k": hydro.kinematic_viscosity_m2s, "front_cp": hydro.front_cp,
+        "base_cp": hydro.base_cp, "app_cd": hydro.appendage_cd, "re_min": RE_MIN,
+        "g": task.g, "transit_m": c.transit_distance_m, "charge_s": c.charge_time_s, "eta": c.eta,
+        "core_w": c.core_power_w, "sonar_w": c.sonar_power_w, "swath": c.swath_m, "overlap": c.overlap,
+        "usable": c.usable_fraction, "thrust_speed": phys.propulsion.power == "thrust_speed",
+        "tau_abs": thruster.THRUST_SMOOTHING_N, "sign_eps": thruster.SIGN_SMOOTHING_N,
+        "inflow_delta": thruster.INFLOW_SMOOTHING_MS, "inflow_guard": thruster.INFLOW_GUARD_MS,
+        "mass_limit": task.mass_limit_kg,
+        "v_idx": np.array([idx["op.v_transit"], idx["op.v_survey"]]),
+        "eq_transit": np.array(prob.equations, dtype=np.int64),
+        "eq_survey": np.array(prob.survey_equations, dtype=np.int64),
+        "lambda": P.LAMBDA, "tau_s": P.TAU_S, "objective_scale": P.OBJECTIVE_SCALE,
+        "bg_min_fraction": P.BG_MIN_FRACTION, "wh_to_j": WH_TO_J, "n_fit": n_fit,
+    }
+
+
+def native_evaluator(prob: TopologyProblem) -> Any:
+    """The extension's evaluator for `prob`, or None where it does not apply (θ too long)."""
+    if len(prob.names) > MAX_PARAMETERS:
+        return None
+    return _native.DesignEvaluator(native_spec(prob))
+
+
+__all__ = ["native_spec", "native_evaluator", "MAX_PARAMETERS"]
