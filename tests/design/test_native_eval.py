@@ -1,0 +1,167 @@
+"""The native design evaluation (core/design/native.py, core/sim/native/design_eval.hpp) against
+the torch reference model of core/design/problem.py: values and Jacobians of every row on 50
+seeded random topologies under both physics presets, plus finite differences and bad input."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from core.design.continuous import optimize_topology
+from core.design.native import native_spec
+from core.design.problem import DesignTask, TopologyProblem
+from core.errors import InputError
+from core.grammar import sample_design
+from core.physics import ENGINEERING, PAPER
+from core.sim import _native
+from core.sim.curves import PAPER as ALL_FACES
+
+SEEDS = range(50)
+RTOL = 1e-9
+# the ablation's variant: the paper curves on every face (the other face convention)
+ALL_FACES_PAPER = dataclasses.replace(PAPER, name="paper-all-faces",
+                                      hydro=dataclasses.replace(PAPER.hydro, curves=ALL_FACES))
+
+
+def _rows(ev) -> tuple[np.ndarray, np.ndarray]:
+    return np.r_[ev.f, ev.eq, ev.ineq], np.vstack([ev.df, ev.deq, ev.dineq])
+
+
+def _points(prob: TopologyProblem, seed: int) -> list[np.ndarray]:
+    """The default start and two random points (many infeasible: t_survey < 0, overweight, ...)."""
+    rng = np.random.default_rng(1000 + seed)
+    return [prob.to_x(prob.default_theta())] + [rng.uniform(0.02, 0.98, len(prob.names)) for _ in range(2)]
+
+
+def _agreement(native: TopologyProblem, torch_: TopologyProblem, x: np.ndarray) -> tuple[float, float]:
+    """Largest relative difference of the values and of the Jacobian (per row, relative to the
+    row's largest entry) between the two paths at x."""
+    yn, jn = _rows(native.evaluate(x, True))
+    yt, jt = _rows(torch_.evaluate(x, True))
+    ey = float(np.max(np.abs(yn - yt) / np.maximum(np.abs(yt), 1e-300)))
+    scale = np.maximum(np.abs(jt).max(axis=1, keepdims=True), 1e-300)
+    return ey, float(np.max(np.abs(jn - jt) / scale))
+
+
+@pytest.mark.parametrize("physics", [PAPER, ENGINEERING, ALL_FACES_PAPER], ids=lambda p: p.name)
+def test_native_matches_torch_on_50_random_topologies(physics, catalog):
+    seen = {"mirrored": 0, "single": 0, "multi_hull": 0, "several_batteries": 0}
+    worst = (0.0, None)
+    for seed in SEEDS:
+        design = sample_design(seed, catalog)
+        topo = design.topology()
+        seen["mirrored"] += any(t.mirrored for t in topo.thrusters)
+        seen["single"] += any(not t.main and not t.mirrored for t in topo.thrusters)
+        seen["multi_hull"] += topo.n_hulls > 1
+        seen["several_batteries"] += len(topo.batteries) > 1
+        native = TopologyProblem(design, DesignTask(500.0, 600.0, physics=physics, catalog=catalog))
+        reference = TopologyProblem(design, DesignTask(500.0, 600.0, physics=physics, catalog=catalog,
+                                                       evaluator="torch"))
+        assert native.native is not None and reference.native is None
+        for k, x in enumerate(_points(native, seed)):
+            ey, ej = _agreement(native, reference, x)
+            if max(ey, ej) > worst[0]:
+                worst = (max(ey, ej), (seed, k, ey, ej))
+    assert worst[0] <= RTOL, f"worst disagreement (seed, point, values, Jacobian): {worst[1]}"
+    # the sample exercises every structural branch of the model
+    assert all(v >= 5 for v in seen.values()), seen
+
+
+def test_the_engineering_preset_uses_its_own_hull_rules_natively(catalog):
+    """A different preset must change the native rows (hemispherical caps add dome fit rows,
+    finite-length buckling and the resistance terms change values): the spec is not ignored."""
+    design = sample_design(3, catalog)
+    paper = TopologyProblem(design, DesignTask(500.0, 600.0, physics=PAPER, catalog=catalog))
+    eng = TopologyProblem(design, DesignTask(500.0, 600.0, physics=ENGINEERING, catalog=catalog))
+    x = paper.to_x(paper.default_theta())
+    yp, _ = _rows(paper.evaluate(x, True))
+    ye, _ = _rows(eng.evaluate(x, True))
+    assert ye.size == yp.size + 2  # two dome fits
+    assert abs(ye[0] - yp[0]) > 1e-3 * abs(yp[0])
+
+
+@pytest.mark.parametrize("physics", [PAPER, ENGINEERING], ids=lambda p: p.name)
+def test_native_jacobian_matches_finite_differences(physics, catalog):
+    """Independent of torch: central differences of the native values (Richardson-extrapolated)."""
+    for seed in (0, 4, 11):
+        design = sample_design(seed, catalog)
+        prob = TopologyProblem(design, DesignTask(500.0, 600.0, physics=physics, catalog=catalog))
+        rng = np.random.default_rng(seed)
+        x = np.clip(prob.to_x(prob.default_theta()) + rng.uniform(-0.1, 0.1, len(prob.names)), 0.05, 0.95)
+        for name in prob.names:  # away from the smoothing windows (|T| < 0.5 N) and ties
+            if "thrust" in name:
+                x[prob.index[name]] = 0.55 + 0.1 * rng.random()
+            if name.startswith("iface"):
+                x[prob.index[name]] = 0.3 + 0.07 * int(name[5:].split(".")[0])
+        y, jac = _rows(prob.evaluate(x, True))
+
+        def central(i: int, h: float) -> np.ndarray:
+            e = np.zeros_like(x)
+            e[i] = h
+            hi, lo = prob.evaluate(x + e, False), prob.evaluate(x - e, False)
+            return (np.r_[hi.f, hi.eq, hi.ineq] - np.r_[lo.f, lo.eq, lo.ineq]) / (2 * h)
+
+        h = 1e-5
+        fd = np.stack([(4 * central(i, h / 2) - central(i, h)) / 3 for i in range(x.size)], axis=1)
+        scale = np.maximum(np.abs(fd).max(axis=1, keepdims=True), 1e-8)
+        err = np.abs(jac - fd) / scale
+        r, c = np.unravel_index(int(np.argmax(err)), err.shape)
+        assert err.max() <= 1e-5, f"seed {seed}: row {r} w.r.t. {prob.names[c]}: {err.max():.3g}"
+
+
+def test_values_only_equal_the_values_of_the_jacobian_call(catalog):
+    prob = TopologyProblem(sample_design(2, catalog), DesignTask(500.0, 600.0, catalog=catalog))
+    x = np.random.default_rng(5).uniform(0.1, 0.9, len(prob.names))
+    a, b = prob.evaluate(x, False), prob.evaluate(x, True)
+    assert a.df is None and b.df is not None
+    np.testing.assert_array_equal(np.r_[a.f, a.eq, a.ineq], np.r_[b.f, b.eq, b.ineq])
+
+
+def test_bad_points_name_the_theta_entry(catalog):
+    prob = TopologyProblem(sample_design(0, catalog), DesignTask(500.0, 600.0, catalog=catalog))
+    x = prob.to_x(prob.default_theta())
+    bad = x.copy()
+    bad[prob.index["op.v_survey"]] = np.nan
+    with pytest.raises(InputError, match="op.v_survey"):
+        prob.evaluate(bad, True)
+    neg = x.copy()
+    k = prob.index[prob.names[0]]  # a length: must stay > 0
+    neg[k] = -prob.lower[k] / prob.span[k] - 1.0
+    with pytest.raises(InputError, match=prob.names[0].replace(".", r"\.") + r".*> 0"):
+        prob.evaluate(neg, False)
+    with pytest.raises(InputError, match="x"):
+        prob.evaluate(x[:-1], False)
+
+
+def test_a_bad_spec_names_its_key(catalog):
+    prob = TopologyProblem(sample_design(0, catalog), DesignTask(500.0, 600.0, catalog=catalog))
+    spec = native_spec(prob)
+    _native.DesignEvaluator(spec)  # the real spec is accepted
+    for key, value in (("faces", None), ("n_fit", spec["n_fit"] + 1), ("kind", np.array([0, 2]))):
+        broken = dict(spec)
+        if value is None:
+            del broken[key]
+        else:
+            broken[key] = value
+        with pytest.raises(ValueError, match=f"spec.{key}"):
+            _native.DesignEvaluator(broken)
+
+
+def test_the_optimiser_finds_the_same_design_on_both_paths(catalog):
+    """SLSQP on the native and on the torch path: the paths may part at roundoff, so the
+    optimum's survey rate agrees to 1 %, and both are feasible."""
+    for seed in (1, 2):
+        design = sample_design(seed, catalog)
+        out = []
+        for evaluator in ("native", "torch"):
+            task = DesignTask(500.0, 600.0, catalog=catalog, evaluator=evaluator)
+            out.append(optimize_topology(design, task, max_iter=300))
+        assert out[0].feasible and out[1].feasible, [r.reason for r in out]
+        rn, rt = (-r.objective for r in out)
+        assert abs(rn - rt) <= 0.01 * abs(rt), (seed, rn, rt)
+
+
+def test_the_evaluator_setting_is_checked():
+    with pytest.raises(InputError, match="evaluator"):
+        DesignTask(500.0, 600.0, evaluator="gpu")
