@@ -17,10 +17,9 @@ import math
 import numpy as np
 import torch
 
-from core.design.problem import MASS_MODEL, TopologyProblem
+from core.design.problem import TopologyProblem
 from core.mission.energy import WH_TO_J
 from core.sim.thruster import check_power_model, thruster_power_model
-from core.sim.resistance import hull_surge_wrench, unit_surge_terms
 
 TARGET_MASS_FRACTION = 0.97
 FILL_MARGIN = 0.97  # share of the free length batteries may take
@@ -47,9 +46,7 @@ def _geometry(problem: TopologyProblem, base: dict[str, float], s: float, f: flo
         bats.setdefault(b.segment, []).append(b.node_id)
     if not bats:
         return th
-    with torch.no_grad():
-        v = problem.vehicle(th, full=False, mass_model=MASS_MODEL)
-    fit = dict(zip(v.fit_names, (float(a) for a in v.fit)))
+    fit = problem.summary(th).fit
     for seg, ids in bats.items():
         key = f"seg{topo.segments[seg].node_id}.length"
         used = sum(th[f"bat{i}.length"] for i in ids)
@@ -61,9 +58,8 @@ def _geometry(problem: TopologyProblem, base: dict[str, float], s: float, f: flo
 
 
 def _mass_volume(problem: TopologyProblem, th: dict[str, float]) -> tuple[float, float]:
-    with torch.no_grad():
-        v = problem.vehicle(th, full=False, mass_model=MASS_MODEL)
-    return float(v.mass), float(v.volume)
+    v = problem.summary(th)
+    return v.mass, v.volume
 
 
 def initial_theta(problem: TopologyProblem, power: str = "actuator_disk") -> dict[str, float]:
@@ -99,11 +95,8 @@ def _operating_point(problem: TopologyProblem, th: dict[str, float],
     axial = list(topo.thrusters)
     for t in extras:  # tilted a little: at exactly 0 the two phases' Fz rows coincide
         th[f"thr{t.node_id}.angle"] = START_ANGLE
-    with torch.no_grad():
-        v = problem.vehicle(th, full=False, mass_model=MASS_MODEL)
-        unit = unit_surge_terms(v.vertices, v.faces, v.cg, c.rho, task.physics.hydro, v.thruster_pos,
-                                problem.thruster_diameters)
-        d1 = -float(hull_surge_wrench(unit, 1.0, v.length, v.diameter_smooth, task.physics.hydro)[0])
+    v = problem.summary(th)
+    d1 = v.drag_1ms
     caps = np.array([cat.thruster(t.model).max_forward_n * (2 if t.mirrored else 1) for t in axial])
     areas = np.array([math.pi * cat.thruster(t.model).prop_diameter_m ** 2 / 4 for t in axial])
     share = caps / caps.sum()

@@ -144,6 +144,17 @@ class Outputs:
     thrust_survey: Tensor
 
 
+@dataclass(frozen=True)
+class VehicleSummary:
+    """What the starting point (core.design.initial) needs of the vehicle at one θ."""
+
+    mass: float  # kg
+    volume: float  # displaced, m³
+    battery_energy_wh: float
+    drag_1ms: float  # hull + appendage drag in straight surge at 1 m/s (N)
+    fit: dict[str, float]  # ≤ 0 when satisfied (m)
+
+
 class TopologyProblem:
     """θ ↔ x, the forward model and the NLopt-ready evaluation for one topology."""
 
@@ -307,18 +318,36 @@ class TopologyProblem:
         yv = y.numpy()
         return Evaluation(float(yv[0]), yv[1:1 + self.n_eq].copy(), yv[1 + self.n_eq:].copy())
 
-    def _native_evaluate(self, x: np.ndarray, need_grad: bool) -> Evaluation:
+    def _native_call(self, method: Any, *args: Any) -> Any:
         try:
-            y, jac = self.native.evaluate(x, need_grad)
+            return method(*args)
         except ValueError as exc:  # "theta[k]: <message>" or "x: <message>"
             where, _, msg = str(exc).partition(": ")
             if where.startswith("theta["):
                 raise InputError(self.names[int(where[6:-1])], msg) from None
             raise InputError(where, msg) from None
+
+    def _native_evaluate(self, x: np.ndarray, need_grad: bool) -> Evaluation:
+        y, jac = self._native_call(self.native.evaluate, x, need_grad)
         m = 1 + self.n_eq
         if jac is None:
             return Evaluation(float(y[0]), y[1:m], y[m:])
         return Evaluation(float(y[0]), y[1:m], y[m:], jac[0], jac[1:m], jac[m:])
+
+    def summary(self, theta: dict[str, float]) -> VehicleSummary:
+        """Mass, volume, energy, 1 m/s drag and fit at θ: one native call, or the torch model."""
+        if self.native is not None:
+            a = self._native_call(self.native.vehicle_summary, self.to_x(theta))
+            return VehicleSummary(float(a[0]), float(a[1]), float(a[2]), float(a[3]),
+                                  dict(zip(self.fit_names, (float(f) for f in a[4:]))))
+        hydro = self.task.physics.hydro
+        with torch.no_grad():
+            v = self.vehicle(theta, full=False, mass_model=MASS_MODEL)
+            unit = unit_surge_terms(v.vertices, v.faces, v.cg, self.task.constants.rho, hydro, v.thruster_pos,
+                                    self.thruster_diameters)
+            drag = -float(hull_surge_wrench(unit, 1.0, v.length, v.diameter_smooth, hydro)[0])
+        return VehicleSummary(float(v.mass), float(v.volume), float(v.battery_energy_wh), drag,
+                              dict(zip(v.fit_names, (float(f) for f in v.fit))))
 
     # ---- reports -------------------------------------------------------------
     def evaluate_theta(self, theta: dict[str, float]) -> Outputs:

@@ -165,3 +165,25 @@ def test_the_optimiser_finds_the_same_design_on_both_paths(catalog):
 def test_the_evaluator_setting_is_checked():
     with pytest.raises(InputError, match="evaluator"):
         DesignTask(500.0, 600.0, evaluator="gpu")
+
+
+@pytest.mark.parametrize("physics", [PAPER, ENGINEERING], ids=lambda p: p.name)
+def test_the_starting_point_is_the_same_on_both_paths(physics, catalog):
+    """core.design.initial reads the vehicle through `summary`: native and torch agree, so
+    SLSQP starts from the same θ (to roundoff) whichever path evaluates it."""
+    from core.design.initial import initial_theta
+
+    for seed in (0, 4, 7, 11):
+        design = sample_design(seed, catalog)
+        native = TopologyProblem(design, DesignTask(500.0, 600.0, physics=physics, catalog=catalog))
+        reference = TopologyProblem(design, DesignTask(500.0, 600.0, physics=physics, catalog=catalog,
+                                                       evaluator="torch"))
+        th = native.default_theta()
+        a, b = native.summary(th), reference.summary(th)
+        assert a.fit.keys() == b.fit.keys()
+        np.testing.assert_allclose([a.mass, a.volume, a.battery_energy_wh, a.drag_1ms, *a.fit.values()],
+                                   [b.mass, b.volume, b.battery_energy_wh, b.drag_1ms, *b.fit.values()],
+                                   rtol=1e-10, atol=1e-13)
+        ta, tb = initial_theta(native, physics.propulsion.power), initial_theta(reference, physics.propulsion.power)
+        np.testing.assert_allclose([ta[n] for n in native.names], [tb[n] for n in native.names], rtol=1e-9,
+                                   atol=1e-12)

@@ -214,19 +214,7 @@ class DesignEvaluator {
 
   // (y [rows], J [rows, n] or None): J = dy/dx.
   py::tuple evaluate(const py::object& x_obj, bool jacobian) {
-    F64 x = F64::ensure(x_obj);
-    if (!x || x.ndim() != 1 || x.shape(0) != M_.n) {
-      PyErr_Clear();
-      throw py::value_error("x: must be a float array of shape (" + std::to_string(M_.n) + ",)");
-    }
-    const double* xp = x.data();
-    std::vector<double> th(M_.n);
-    for (int i = 0; i < M_.n; ++i) {
-      th[i] = M_.lower[i] + xp[i] * M_.span[i];
-      if (!std::isfinite(th[i])) throw py::value_error("theta[" + std::to_string(i) + "]: must be finite");
-      if (M_.positive[i] && !(th[i] > 0.0))
-        throw py::value_error("theta[" + std::to_string(i) + "]: must be > 0 (allowed range (0, inf) m)");
-    }
+    const std::vector<double> th = theta_of(x_obj);
     const int R = M_.rows();
     F64 y(R);
     if (!jacobian) {
@@ -249,7 +237,38 @@ class DesignEvaluator {
     return py::make_tuple(y, J);
   }
 
+ // [mass, volume, energy_wh, drag_1ms, fit...] at x (design_eval.hpp summary).
+  F64 vehicle_summary(const py::object& x_obj) {
+    const std::vector<double> th = theta_of(x_obj);
+    std::vector<double> out;
+    {
+      py::gil_scoped_release nogil;
+      out = auv::summary(M_, th.data(), sc_);
+    }
+    F64 a(py::ssize_t(out.size()));
+    std::copy(out.begin(), out.end(), a.mutable_data());
+    return a;
+  }
+
  private:
+  // θ = lower + x·span, checked: finite, and > 0 where the layout says so
+  std::vector<double> theta_of(const py::object& x_obj) const {
+    F64 x = F64::ensure(x_obj);
+    if (!x || x.ndim() != 1 || x.shape(0) != M_.n) {
+      PyErr_Clear();
+      throw py::value_error("x: must be a float array of shape (" + std::to_string(M_.n) + ",)");
+    }
+    const double* xp = x.data();
+    std::vector<double> th(M_.n);
+    for (int i = 0; i < M_.n; ++i) {
+      th[i] = M_.lower[i] + xp[i] * M_.span[i];
+      if (!std::isfinite(th[i])) throw py::value_error("theta[" + std::to_string(i) + "]: must be finite");
+      if (M_.positive[i] && !(th[i] > 0.0))
+        throw py::value_error("theta[" + std::to_string(i) + "]: must be > 0 (allowed range (0, inf) m)");
+    }
+    return th;
+  }
+
   template <int N>
   void run(const std::vector<double>& th, double* y, double* J) {
     std::vector<auv::Dual<N>> t(M_.n), out(M_.rows());
@@ -278,5 +297,7 @@ void bind_design(py::module_& m) {
       .def_property_readonly("rows", &DesignEvaluator::rows)
       .def_property_readonly("n", &DesignEvaluator::n)
       .def("evaluate", &DesignEvaluator::evaluate, py::arg("x"), py::arg("jacobian"),
-           "(y[rows], J[rows, n] or None) at x (θ = lower + x·span).");
+           "(y[rows], J[rows, n] or None) at x (θ = lower + x·span).")
+      .def("vehicle_summary", &DesignEvaluator::vehicle_summary, py::arg("x"),
+           "[mass, volume, battery energy (Wh), drag at 1 m/s (N), fit rows...] at x.");
 }

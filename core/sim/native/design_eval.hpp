@@ -593,4 +593,17 @@ void rows(const DesignModel& M, const S* th, Scratch& sc, S* out) {
   for (const S& f : v.fit) out[k++] = f;
 }
 
+// What the starting point needs (core/design/initial.py): mass, displaced volume, battery
+// energy (Wh), the hull + appendage drag at 1 m/s straight surge (N), then the fit rows.
+inline std::vector<double> summary(const DesignModel& M, const double* th, Scratch& sc) {
+  const VehicleS<double> v = vehicle<double>(M, th);
+  double unit[kUnitRows][6], w[6];
+  unit_terms(M, v, sc, unit);
+  appendage_row(M, v, unit[4]);
+  surge_wrench(M, unit, 1.0, v, w);
+  std::vector<double> out = {v.mass, v.volume, v.energy_wh, -w[0]};
+  out.insert(out.end(), v.fit.begin(), v.fit.end());
+  return out;
+}
+
 }  // namespace auv
