@@ -107,8 +107,10 @@ def search(
     should_stop: Callable[[], bool] | None = None,
     catalog: Catalog | None = None,
     physics: Physics | None = None,
+    evaluator: str = "native",
 ) -> Iterator[TopologyRecord]:
-    """Yield one record per evaluated topology; stop at the budget, the wall time or `should_stop()`."""
+    """Yield one record per evaluated topology; stop at the budget, the wall time or `should_stop()`.
+    `evaluator`: "native" (default) or "torch" (the reference model; core.design.problem.DesignTask)."""
     mass_limit_kg = _positive("mass_limit_kg", mass_limit_kg, 1e6)
     depth_m = _positive("depth_m", depth_m, 11000.0)
     budget_cfg = getattr(mission, "search", None)
@@ -121,7 +123,7 @@ def search(
     if wall_time_s is not None:
         wall_time_s = _positive("wall_time_s", wall_time_s)
     cat = catalog if catalog is not None else load_catalog()
-    task = DesignTask.from_mission(mission, mass_limit_kg, depth_m, catalog=cat, physics=physics)
+    task = DesignTask.from_mission(mission, mass_limit_kg, depth_m, catalog=cat, physics=physics, evaluator=evaluator)
     return _search(task, budget, base_seed, max_iter, wall_time_s, should_stop)
 
 

@@ -35,6 +35,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--wall-time", type=float, default=None, help="wall-clock budget (s)")
     p.add_argument("--physics", choices=["paper", "engineering"], default=None,
                    help="physics preset (default: the mission's; docs/model.md)")
+    p.add_argument("--evaluator", choices=["native", "torch"], default="native",
+                   help="the design evaluation: native C++ (default) or the torch reference model (same "
+                        "values and Jacobians, ~100x slower; for debugging and benchmarks)")
     p.add_argument("-o", "--output", required=True, metavar="design.json", help="where to write the best design")
     p.add_argument("--png", default=None, metavar="design.png", help="also draw the best design, survey rate printed")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -60,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     best, records = None, []
     gen = search(mission, args.mass, args.depth, topologies=args.topologies, seed=args.seed,
-                 slsqp_max_iter=args.slsqp_max_iter, wall_time_s=args.wall_time)
+                 slsqp_max_iter=args.slsqp_max_iter, wall_time_s=args.wall_time, evaluator=args.evaluator)
     for rec in gen:
         records.append(rec)
         if rec.design is not None:

@@ -31,3 +31,26 @@ def test_design_cli_bad_mission_field(tmp_path, capsys):
     bad.write_text(open("examples/paper_mission.yaml").read() + "\ncolour: red\n")
     rc = main(["design", "--mission", str(bad), "--mass", "500", "--depth", "600", "-o", str(tmp_path / "x.json")])
     assert rc == 2 and "colour" in capsys.readouterr().err
+
+
+def test_design_cli_torch_evaluator_finds_the_same_design(tmp_path, capsys):
+    """`--evaluator torch` runs the reference model: same topology, survey rate within 1 %
+    (SLSQP paths may part at roundoff), and an unknown evaluator is refused with exit 2."""
+    rates = {}
+    for evaluator in ("native", "torch"):
+        out = tmp_path / f"{evaluator}.json"
+        rc = main(["design", "--mission", "examples/paper_mission.yaml", "--mass", "500", "--depth", "600",
+                   "--topologies", "2", "--slsqp-max-iter", "150", "--evaluator", evaluator, "--quiet",
+                   "-o", str(out)])
+        assert rc == 0, capsys.readouterr().err
+        d = json.loads(out.read_text())
+        rates[evaluator] = (d["topology_hash"], d["candidate"]["sortie_rate_m2s"])
+    assert rates["native"][0] == rates["torch"][0]
+    assert abs(rates["native"][1] - rates["torch"][1]) <= 0.01 * rates["torch"][1], rates
+    capsys.readouterr()
+    try:
+        rc = main(["design", "--mission", "examples/paper_mission.yaml", "--mass", "500", "--depth", "600",
+                   "--evaluator", "gpu", "-o", str(tmp_path / "x.json")])
+    except SystemExit as exc:  # argparse's own exit for a bad choice
+        rc = exc.code
+    assert rc == 2 and "--evaluator" in capsys.readouterr().err
