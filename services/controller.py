@@ -2,8 +2,8 @@
 
 States (docs/service.md §Behaviour):
 
-    queued → running → solving_fleet → succeeded | failed
-    queued | running | solving_fleet → cancelling → cancelled   (queued → cancelled directly)
+    queued → running → refining → solving_fleet → succeeded | failed
+    queued | running | refining | solving_fleet → cancelling → cancelled   (queued → cancelled directly)
 
 `queued → running` (planning): each queued mission is planned on its own. The plan
 (the design cells and their cache keys) is computed without the controller lock;
@@ -18,6 +18,13 @@ need the same design share one row and one task. At most `parallelism +
 dispatch_queue` design searches are submitted to Ray at a time (Ray CPUs plus a
 small queue); the rest wait as `pending` rows and are submitted as running ones
 finish, oldest mission first. A pool of at most that many threads reads the streams.
+
+`refining` (the monotone library, core.design.dominance; `search.refine_top_k` > 0): every
+cell's search is finished; each cell's refine-stage design row (its own cache key: the
+cell's search key, K and the search keys of the cells it dominates) is submitted as a
+Ray task once its search and the refine rows of every cell it dominates are finished
+(dominance order), with their designs as warm starts and floors. A task's `design` is
+its refine row, `search_design` the search.
 
 `solving_fleet`: every design is succeeded, infeasible or failed. The fleet
 solver runs on the succeeded library designs; the homogeneous baseline on the
@@ -54,6 +61,7 @@ from sqlalchemy.exc import IntegrityError, OperationalError, StatementError
 from sqlalchemy.exc import TimeoutError as PoolTimeout
 from sqlalchemy.orm import Session
 
+from core.design.dominance import Cell
 from core.errors import AuvfleetError, InfeasibleError, InputError
 from core.mission.spec import Mission as MissionSpec
 from core.mission.spec import mission_from_dict
@@ -76,7 +84,8 @@ from .settings import Settings
 
 log = logging.getLogger("auvfleet.controller")
 
-ACTIVE_STATES = ("queued", "running", "solving_fleet", "cancelling")
+ACTIVE_STATES = ("queued", "running", "refining", "solving_fleet", "cancelling")
+WORKING_STATES = ("running", "refining")  # design searches (and refine steps) are dispatched
 # Errors of the database itself, not of one mission: the step fails and is retried.
 DATABASE_DOWN = (OperationalError, PoolTimeout)
 FINISHED_DESIGN_STATES = ("succeeded", "infeasible", "failed")
@@ -144,6 +153,8 @@ class _Plan:
     mission_id: int
     budget: int
     cells: list[tuple[PlannedTask, dict[str, Any], str]]  # (task, key inputs, cache key)
+    # per planned task (same order): the refine stage's (key inputs, cache key), or None
+    refine: list[tuple[dict[str, Any], str] | None] = dataclasses.field(default_factory=list)
 
 
 class _ConsumerPool:
@@ -189,6 +200,7 @@ class Controller:
         *,
         task: Any = None,
         solver: Callable[[MissionSpec, list[tuple[DesignTask, Design]]], dict[str, Any]] | None = None,
+        refine_task: Any = None,
     ):
         self.db = db
         self.settings = settings
@@ -196,7 +208,12 @@ class Controller:
             from workers.tasks import design_search
 
             task = design_search
+        if refine_task is None:
+            from workers.tasks import design_refine
+
+            refine_task = design_refine
         self._task = task
+        self._refine_task = refine_task
         self._solve_fn = solver or solve_mission_fleet
         self._lock = threading.RLock()
         self._streams: dict[int, _Stream] = {}
@@ -370,16 +387,16 @@ class Controller:
                     .order_by(Mission.id)
                 ).all()
                 for m in missions:
-                    if m.state == "running":
+                    if m.state in WORKING_STATES:
                         self._advance_running(m, to_solve)
                     elif m.state == "solving_fleet":
                         to_solve.append(m.id)
                     elif m.state == "cancelling":
                         self._advance_cancelling(s, m)
                 # Oldest mission first: `missions` is ordered by id.
-                to_submit = self._dispatch([m for m in missions if m.state == "running"])
-            for design_id, spec in to_submit:
-                self._launch(design_id, spec)
+                to_submit = self._dispatch([m for m in missions if m.state in WORKING_STATES])
+            for design_id, mission_id, spec in to_submit:
+                self._launch(design_id, mission_id, spec)
         for mission_id in to_solve:
             self._solve(mission_id)
 
@@ -414,7 +431,8 @@ class Controller:
         for p in plan_tasks(mission, self.settings.homogeneous_counts):
             inputs = design_inputs(spec, p.mass_limit_kg, p.depth_m)
             cells.append((p, inputs, design_key(inputs)))
-        return _Plan(mission_id, mission.search.topologies, cells)
+        return _Plan(mission_id, mission.search.topologies, cells,
+                     refine_keys(cells, mission.search.refine_top_k))
 
     def _write_plan(self, plan: _Plan) -> None:
         """Store the plan: queued → running, one design row per cache key (shared)."""
@@ -424,22 +442,31 @@ class Controller:
                     m = s.get(Mission, plan.mission_id)
                     if m is None or m.state != "queued":
                         return  # cancelled while it was being planned: it stays cancelled
-                    keys = sorted({key for _, _, key in plan.cells})
+                    refine = plan.refine or [None] * len(plan.cells)
+                    keys = sorted({key for _, _, key in plan.cells} | {r[1] for r in refine if r is not None})
                     designs = {d.cache_key: d for d in s.scalars(select(Design).where(Design.cache_key.in_(keys)))}
-                    for p, inputs, key in plan.cells:
+
+                    def row(key: str, p: PlannedTask, inputs: dict[str, Any], stage: str, budget: int,
+                            base: Design | None = None) -> Design:
                         d = designs.get(key)
                         if d is None:
                             d = designs[key] = Design(
                                 cache_key=key, mass_limit_kg=p.mass_limit_kg, depth_m=p.depth_m,
-                                key_inputs=inputs, status="pending", budget=plan.budget,
-                                topologies_done=0, submissions=0,
+                                key_inputs=inputs, status="pending", budget=budget,
+                                topologies_done=0, submissions=0, stage=stage, base=base,
                             )
                             s.add(d)
                         elif d.status in ("failed", "cancelled"):
                             d.status, d.error = "pending", None  # a new mission retries it
+                        return d
+
+                    for (p, inputs, key), ref in zip(plan.cells, refine):
+                        searched = row(key, p, inputs, "search", plan.budget)
+                        final = searched if ref is None else row(ref[1], p, ref[0], "refine", 0, searched)
                         s.add(DesignTask(
-                            mission=m, design=d, kind=p.kind, mass_limit_kg=p.mass_limit_kg, depth_m=p.depth_m,
-                            vehicle_count=p.vehicle_count, cached=d.status in REUSABLE_DESIGN_STATES,
+                            mission=m, design=final, search_design=None if ref is None else searched,
+                            kind=p.kind, mass_limit_kg=p.mass_limit_kg, depth_m=p.depth_m,
+                            vehicle_count=p.vehicle_count, cached=final.status in REUSABLE_DESIGN_STATES,
                         ))
                     m.state, m.started_at = "running", utcnow()
                     s.flush()
@@ -460,45 +487,65 @@ class Controller:
 
     # ---- running missions and the dispatch of design searches --------------------------
     def _advance_running(self, m: Mission, to_solve: list[int]) -> None:
-        """running → solving_fleet once every design of the mission is finished."""
-        designs = [t.design for t in m.tasks if t.design is not None]
-        if all(d.status in FINISHED_DESIGN_STATES for d in designs):
+        """running → refining once every search is finished; → solving_fleet once every design is."""
+        def finished(ds: list[Design | None]) -> bool:
+            return all(d.status in FINISHED_DESIGN_STATES for d in ds if d is not None)
+
+        searches = [t.search_design or t.design for t in m.tasks]
+        refines = [t.design for t in m.tasks if t.search_design is not None]
+        if finished(searches) and finished(refines):
             m.state = "solving_fleet"
             to_solve.append(m.id)
+        elif finished(searches) and m.state == "running":
+            m.state = "refining"
 
-    def _dispatch(self, missions: list[Mission]) -> list[tuple[int, dict[str, Any]]]:
+    @staticmethod
+    def _refine_ready(m: Mission, t: DesignTask) -> bool:
+        """A refine row may start once its search and the refine rows of every cell its cell
+        dominates are finished (their final designs are its floors)."""
+        if t.search_design is None or t.search_design.status not in FINISHED_DESIGN_STATES:
+            return False
+        cell = Cell(t.mass_limit_kg, t.depth_m)
+        return all(o.design is None or o.design.status in FINISHED_DESIGN_STATES
+                   for o in m.tasks if cell.dominates(Cell(o.mass_limit_kg, o.depth_m)))
+
+    def _dispatch(self, missions: list[Mission]) -> list[tuple[int, int, dict[str, Any]]]:
         """Mark the designs to submit now (running), up to `capacity` streams; the other idle
-        designs of these missions wait as pending. `missions`: running, oldest first."""
+        designs of these missions wait as pending. `missions`: running or refining, oldest
+        first. Returns (design id, mission id, spec) to launch."""
         slots = self.capacity - len(self._streams)
-        to_submit: list[tuple[int, dict[str, Any]]] = []
+        to_submit: list[tuple[int, int, dict[str, Any]]] = []
         seen: set[int] = set()
         for m in missions:
             for t in m.tasks:
-                d = t.design
-                if d is None or d.id in seen:
-                    continue
-                seen.add(d.id)
-                # No task of ours streams it (new, cancelled, or orphaned by a restart).
-                if d.id in self._streams or d.status not in ("pending", "running", "cancelled"):
-                    continue
-                if slots > 0:
-                    slots -= 1
-                    d.status, d.started_at, d.error = "running", utcnow(), None
-                    d.submissions = (d.submissions or 0) + 1
-                    to_submit.append((d.id, m.spec))
-                elif d.status != "pending":
-                    d.status, d.error = "pending", None  # waits for a free slot
+                for d in t.designs:
+                    if d.id in seen:
+                        continue
+                    if d.stage == "refine" and not self._refine_ready(m, t):
+                        continue  # waits (pending) for its search and the cells it dominates
+                    seen.add(d.id)
+                    # No task of ours streams it (new, cancelled, or orphaned by a restart).
+                    if d.id in self._streams or d.status not in ("pending", "running", "cancelled"):
+                        continue
+                    if slots > 0:
+                        slots -= 1
+                        d.status, d.started_at, d.error = "running", utcnow(), None
+                        d.submissions = (d.submissions or 0) + 1
+                        to_submit.append((d.id, m.id, m.spec))
+                    elif d.status != "pending":
+                        d.status, d.error = "pending", None  # waits for a free slot
         return to_submit
 
     def _advance_cancelling(self, s: Session, m: Mission) -> None:
         needed = self._needed_elsewhere(s, exclude=m.id)
         waiting = False
         for t in m.tasks:
-            stream = self._streams.get(t.design_id) if t.design_id is not None else None
-            if stream is None or t.design_id in needed:
-                continue
-            waiting = True
-            self._request_cancel(stream)
+            for design_id in (t.search_design_id, t.design_id):
+                stream = self._streams.get(design_id) if design_id is not None else None
+                if stream is None or design_id in needed:
+                    continue
+                waiting = True
+                self._request_cancel(stream)
         if not waiting:
             m.state, m.finished_at = "cancelled", utcnow()
             m.reason = m.reason or "cancelled by request"
@@ -506,13 +553,13 @@ class Controller:
 
     def _needed_elsewhere(self, s: Session, exclude: int | None = None) -> set[int]:
         q = (
-            select(DesignTask.design_id)
+            select(DesignTask.design_id, DesignTask.search_design_id)
             .join(Mission, Mission.id == DesignTask.mission_id)
-            .where(Mission.state.in_(("queued", "running", "solving_fleet")))
+            .where(Mission.state.in_(("queued", "running", "refining", "solving_fleet")))
         )
         if exclude is not None:
             q = q.where(Mission.id != exclude)
-        return {i for i in s.scalars(q) if i is not None}
+        return {i for pair in s.execute(q) for i in pair if i is not None}
 
     def _cancel_unneeded(self, s: Session) -> None:
         """Designs pending/running that no active mission needs any more become cancelled."""
@@ -537,15 +584,22 @@ class Controller:
                 log.exception("force cancel failed")
 
     # ---- Ray tasks and their streams -----------------------------------------------
-    def _launch(self, design_id: int, spec: dict[str, Any]) -> None:
+    def _launch(self, design_id: int, mission_id: int, spec: dict[str, Any]) -> None:
         with self.db.read_session() as s:
             d = s.get(Design, design_id)
-            mass, depth = d.mass_limit_kg, d.depth_m
+            mass, depth, stage = d.mass_limit_kg, d.depth_m, d.stage
+            if stage == "refine":
+                own, donors = refine_inputs(s.get(Mission, mission_id), d)
         try:
-            generator = self._task.options(
-                max_retries=self.settings.task_max_retries,
-                name=f"design {mass:g}kg {depth:g}m",
-            ).remote(spec, mass, depth, self.settings.render_images)
+            if stage == "refine":
+                generator = self._refine_task.options(
+                    max_retries=self.settings.task_max_retries, name=f"refine {mass:g}kg {depth:g}m",
+                ).remote(spec, mass, depth, own, donors, self.settings.render_images)
+            else:
+                generator = self._task.options(
+                    max_retries=self.settings.task_max_retries,
+                    name=f"design {mass:g}kg {depth:g}m",
+                ).remote(spec, mass, depth, self.settings.render_images)
         except Exception as exc:  # noqa: BLE001 - the design fails, the controller carries on
             self._finish_design(design_id, "failed", f"could not submit the Ray task: {exc}")
             return
@@ -621,6 +675,12 @@ class Controller:
                 d.worker_pid, d.worker_node = message.get("pid"), message.get("node")
                 if rec.get("design") is not None:
                     _store_best(d, rec)
+            elif kind == "leaders":
+                d.leaders = message.get("designs") or []
+            elif kind == "result":
+                design = message["design"]
+                _store_best(d, {"design": design, "topology_hash": design.get("topology_hash"),
+                                "explanation": design.get("explanation")})
             elif kind == "artifacts":
                 d.mesh_stl, d.mesh_glb, d.image_png = message.get("stl"), message.get("glb"), message.get("png")
                 if message.get("error"):
@@ -710,6 +770,43 @@ def plan_tasks(mission: MissionSpec, homogeneous_counts: list[int] | None = None
     planned += [PlannedTask("homogeneous", mission.fleet_mass_kg / n, float(mission.full_depth_m), n)
                 for n in sorted(set(counts))]
     return planned
+
+
+def refine_keys(cells: list[tuple[PlannedTask, dict[str, Any], str]], k: int) -> list[tuple[dict[str, Any], str] | None]:
+    """The refine stage's (key inputs, cache key) of each planned cell, or None when k = 0:
+    its result is determined by its own search key, k and the search keys of the cells it
+    dominates (their refine results are determined by subsets of those)."""
+    if k <= 0:
+        return [None] * len(cells)
+    by_cell: dict[Cell, str] = {}
+    for p, _, key in cells:
+        by_cell.setdefault(Cell(p.mass_limit_kg, p.depth_m), key)
+    out = []
+    for p, _, key in cells:
+        cell = Cell(p.mass_limit_kg, p.depth_m)
+        inputs = {"stage": "refine", "search_key": key, "refine_top_k": int(k),
+                  "donor_search_keys": sorted(by_cell[c] for c in by_cell if cell.dominates(c))}
+        out.append((inputs, design_key(inputs)))
+    return out
+
+
+def refine_inputs(m: Mission, d: Design) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
+    """The refine row `d`'s inputs within mission `m`: its search's design and, per cell it
+    dominates, that cell's final design (the floor) and its search's leaders (warm starts)."""
+    base = d.base
+    own = base.design_json if base is not None and base.status == "succeeded" else None
+    cell = Cell(d.mass_limit_kg, d.depth_m)
+    donors: dict[Cell, dict[str, Any]] = {}
+    for t in m.tasks:
+        c = Cell(t.mass_limit_kg, t.depth_m)
+        if c in donors or not cell.dominates(c):
+            continue
+        final = t.design.design_json if t.design is not None and t.design.status == "succeeded" else None
+        search = t.search_design
+        leaders = (search.leaders if search is not None and search.leaders is not None
+                   else [search.design_json] if search is not None and search.design_json else [])
+        donors[c] = {"mass_limit_kg": c.mass_limit_kg, "depth_m": c.depth_m, "final": final, "leaders": leaders}
+    return own, [donors[c] for c in sorted(donors)]
 
 
 def _store_best(d: Design, rec: dict[str, Any]) -> None:

@@ -23,7 +23,7 @@ class TooManyActiveMissionsError(AuvfleetError):
         self.active = active
         self.retry_after_s = retry_after_s
         super().__init__(
-            f"this client has {active} active missions (queued, running, solving_fleet or cancelling); "
+            f"this client has {active} active missions (queued, running, refining, solving_fleet or cancelling); "
             f"the limit is {limit} per client (AUVFLEET_MAX_ACTIVE_MISSIONS_PER_CLIENT): "
             f"retry when one has finished, or cancel one"
         )

@@ -17,14 +17,18 @@ def collect_run(session: Session, mission_id: int) -> RunData:
                             .order_by(DesignTask.id)).all()
     entries: list[DesignEntry] = []
     for t in tasks:
-        d = t.design
+        d = t.design  # the library design: the refine stage's result when there is one
+        search = t.search_design or d
         convergence: tuple[float | None, ...] = ()
         wall = 0.0
-        if d is not None:
-            evals = session.scalars(select(TopologyEvaluation).where(TopologyEvaluation.design_id == d.id)
+        if search is not None:  # the search's convergence; the wall time of both stages
+            evals = session.scalars(select(TopologyEvaluation).where(TopologyEvaluation.design_id == search.id)
                                     .order_by(TopologyEvaluation.index)).all()
             convergence = tuple(e.best_so_far_m2s for e in evals)
             wall = sum(e.wall_s for e in evals)
+            if d is not None and d is not search:
+                wall += sum(e.wall_s for e in session.scalars(
+                    select(TopologyEvaluation).where(TopologyEvaluation.design_id == d.id)))
         candidate = dict(d.candidate) if d is not None and d.candidate else None
         if candidate is not None:
             candidate["id"] = str(d.id)  # the fleet solver names designs by their database id

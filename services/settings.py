@@ -55,7 +55,7 @@ class Settings(BaseSettings):
     # request limits
     max_active_missions_per_client: int = Field(
         8, ge=1, le=100_000,
-        description="missions one client (its address) may have queued, running, solving_fleet or "
+        description="missions one client (its address) may have queued, running, refining, solving_fleet or "
                     "cancelling; past it POST /v1/missions answers 429 with Retry-After",
     )
     # controller

@@ -8,8 +8,13 @@ polls between topologies and inside the NLopt callbacks, then waits for the
 search thread to return. The C++/NLopt loop therefore really stops; if it did
 not, the controller force-kills the worker after a grace period.
 
+`design_refine` is the monotone-library step of one cell (core.design.dominance.refine),
+streamed the same way.
+
 Messages (plain dicts, so the controller needs no class from here):
-- {"type": "topology", "record": TopologyRecord as JSON, "pid", "node"}
+- {"type": "topology", "record": TopologyRecord as JSON (without `feasible_design`), "pid", "node"}
+- {"type": "leaders", "designs": [design JSON, best first]}  (a search's best K, before "end")
+- {"type": "result", "design": design JSON}  (refine: the cell's final design, before "end")
 - {"type": "artifacts", "stl", "glb", "png" (bytes or None), "error"}  (best design only)
 - {"type": "end", "status": "succeeded" | "infeasible", "reason", "pid", "node"}
 An exception in the search fails the task (not retried: Ray retries worker death only).
@@ -104,10 +109,14 @@ def search_messages(
     from core.errors import InfeasibleError
     from core.mission.spec import Mission
 
+    from core.design.dominance import top_k
+
     mission = Mission.model_validate(mission_spec)
     where = {"pid": os.getpid(), "node": socket.gethostname()}
     best: dict[str, Any] | None = None
     records = []
+    k = mission.search.refine_top_k
+    leaders: list[dict[str, Any]] = []
 
     def produce(should_stop: Callable[[], bool]) -> Iterator[Any]:
         return search(mission, mass_limit_kg, depth_m, should_stop=should_stop)
@@ -117,6 +126,9 @@ def search_messages(
         for kind, record in stream:
             if kind == "end":
                 break
+            if k and record.feasible_design is not None:
+                leaders = top_k(leaders + [record.feasible_design], k)
+            record = record.model_copy(update={"feasible_design": None})
             records.append(record.model_copy(update={"design": None}))
             if record.design is not None:
                 best = record.design
@@ -126,6 +138,8 @@ def search_messages(
         return
     finally:
         stream.close()  # on cancellation: stop and join the search thread now
+    if k:
+        yield {"type": "leaders", "designs": leaders}
     if best is None:
         reason = no_design_reason(records, mass_limit_kg, depth_m)
         yield {"type": "end", "status": "infeasible", "reason": reason, **where}
@@ -146,3 +160,66 @@ def design_search(
     except ImportError:  # pragma: no cover - torch is a dependency
         pass
     yield from search_messages(mission_spec, mass_limit_kg, depth_m, render=render)
+
+
+def refine_messages(
+    mission_spec: dict[str, Any],
+    mass_limit_kg: float,
+    depth_m: float,
+    own: dict[str, Any] | None,
+    donors: list[dict[str, Any]],
+    *,
+    render: bool = True,
+) -> Iterator[dict[str, Any]]:
+    """The message stream of one cell's monotone-library step (the body of `design_refine`).
+
+    `own`: the cell's search result (design JSON or None); `donors`: the cells it dominates,
+    each {"mass_limit_kg", "depth_m", "final": design JSON or None, "leaders": [design JSON]}."""
+    from core.design.dominance import Cell, Donor, refine
+    from core.design.problem import DesignTask
+    from core.mission.spec import Mission
+
+    mission = Mission.model_validate(mission_spec)
+    where = {"pid": os.getpid(), "node": socket.gethostname()}
+    task = DesignTask.from_mission(mission, mass_limit_kg, depth_m)
+    cells = [Donor(Cell(float(d["mass_limit_kg"]), float(d["depth_m"])), d.get("final"), tuple(d.get("leaders") or ()))
+             for d in donors]
+    best = own
+
+    def produce(should_stop: Callable[[], bool]) -> Iterator[Any]:
+        return refine(task, own, cells, mission.search.refine_top_k, max_iter=mission.search.slsqp_max_iter,
+                      should_stop=should_stop)
+
+    stream = relay(produce)
+    try:
+        for kind, record in stream:
+            if kind == "end":
+                break
+            if record.design is not None:
+                best = record.design
+            yield {"type": "topology", "record": record.model_dump(mode="json"), **where}
+    finally:
+        stream.close()
+    if best is None:
+        yield {"type": "end", "status": "infeasible", **where,
+               "reason": "no feasible design in this cell's search or in any cell it dominates"}
+        return
+    yield {"type": "result", "design": best}
+    # a floor keeps the depth rating it was designed for (its candidate's), deeper than this cell's
+    yield design_artifacts(best, float((best.get("candidate") or {}).get("depth_m", depth_m)), render)
+    yield {"type": "end", "status": "succeeded", "reason": None, **where}
+
+
+@ray.remote(num_cpus=1, max_retries=3, num_returns="streaming")
+def design_refine(
+    mission_spec: dict[str, Any], mass_limit_kg: float, depth_m: float, own: dict[str, Any] | None,
+    donors: list[dict[str, Any]], render: bool = True,
+) -> Iterator[dict[str, Any]]:
+    """Ray task: one cell's monotone-library step, one CPU, retried on worker death."""
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:  # pragma: no cover - torch is a dependency
+        pass
+    yield from refine_messages(mission_spec, mass_limit_kg, depth_m, own, donors, render=render)

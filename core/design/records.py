@@ -34,6 +34,9 @@ class TopologyRecord(BaseModel):
     # the paper's Fig. 3 "survey rate"), of this topology and of the best so far.
     sortie_rate_m2s: float | None = None
     best_sortie_rate_m2s: float | None = None
+    # The design JSON of every feasible topology (not only a new best): the monotone-library
+    # step (core.design.dominance) warm-starts from a cell's best K; workers keep those, not all.
+    feasible_design: dict[str, Any] | None = None
 
 
 def recorded_resolution(design_json: Any):  # noqa: ANN201

@@ -175,12 +175,13 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
             index += 1
             continue
         new_best = res.feasible and res.objective is not None and res.objective < best_obj
+        feasible_json = design_json(design, res, task) if res.feasible else None
         design_out = None
         if new_best:
             best_obj = res.objective
             best_rate = res.metrics["r_survey_m2s"]
             best_sortie = res.metrics["sortie_rate_m2s"]
-            design_out = design_json(design, res, task)
+            design_out = feasible_json
         m = res.metrics
         yield TopologyRecord(
             **common, feasible=res.feasible,
@@ -189,6 +190,7 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
             objective=res.objective, max_violation=res.max_violation, iterations=res.iterations,
             nlopt_code=res.nlopt_code, wall_s=res.wall_s, reason=res.reason,
             best_so_far_m2s=best_rate, best_sortie_rate_m2s=best_sortie, design=design_out,
+            feasible_design=feasible_json,
         )
         index += 1
         if res.reason == "cancelled":

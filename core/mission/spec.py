@@ -117,6 +117,7 @@ TOPOLOGIES = Range(1, 10_000)
 SLSQP_ITER = Range(1, 10_000)
 SEED = Range(0, 2**63 - 1)
 WALL_TIME = Range(0, 7 * 86400, "s", lo_open=True)
+REFINE_TOP_K = Range(0, 10)
 
 
 def _kind(value: Any) -> str:
@@ -216,6 +217,9 @@ class SearchBudget(BaseModel):
     slsqp_max_iter: _whole(SLSQP_ITER) = Field(description=f"SLSQP iterations per topology, in {SLSQP_ITER}")
     wall_time_s: _real(WALL_TIME) | None = Field(
         default=None, description=f"optional wall-clock budget per design, in {WALL_TIME}")
+    refine_top_k: _whole(REFINE_TOP_K) = Field(
+        default=3, description=f"monotone library: each cell re-optimises the best K topologies of every cell "
+                               f"it dominates (0 = off), K in {REFINE_TOP_K}")
 
 
 class BinDemand(BaseModel):

@@ -5,7 +5,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict
 
-MissionState = Literal["queued", "running", "solving_fleet", "succeeded", "failed", "cancelling", "cancelled"]
+MissionState = Literal["queued", "running", "refining", "solving_fleet", "succeeded", "failed", "cancelling",
+                       "cancelled"]
+DesignStage = Literal["search", "refine"]
 DesignStatus = Literal["pending", "running", "succeeded", "infeasible", "failed", "cancelled"]
 
 
@@ -53,7 +55,9 @@ class DesignProgress(_Out):
     mass_limit_kg: float
     depth_m: float
     vehicle_count: int | None
-    design_id: int | None
+    design_id: int | None  # the cell's library design (its refine row when there is one)
+    search_design_id: int | None  # the search it was refined from (None without a refine stage)
+    stage: DesignStage  # what the task is doing: its search, then its refine step
     status: DesignStatus
     cached: bool
     topologies_done: int
@@ -86,6 +90,7 @@ class DesignLinks(_Out):
 class DesignSummary(_Out):
     id: int
     status: DesignStatus
+    stage: DesignStage
     mass_limit_kg: float
     depth_m: float
     survey_rate_m2s: float | None

@@ -34,7 +34,8 @@ NAMING = {
     "pk": "pk_%(table_name)s",
 }
 
-MISSION_STATES = ("queued", "running", "solving_fleet", "succeeded", "failed", "cancelling", "cancelled")
+MISSION_STATES = ("queued", "running", "refining", "solving_fleet", "succeeded", "failed", "cancelling",
+                  "cancelled")
 TERMINAL_MISSION_STATES = ("succeeded", "failed", "cancelled")
 DESIGN_STATES = ("pending", "running", "succeeded", "infeasible", "failed", "cancelled")
 # A design in one of these states is a stored result that later missions reuse.
@@ -82,6 +83,13 @@ class Design(Base):
     mass_limit_kg: Mapped[float] = mapped_column(Float, index=True)
     depth_m: Mapped[float] = mapped_column(Float, index=True)
     key_inputs: Mapped[dict[str, Any]] = mapped_column(JSON)  # what the cache key hashes
+    # "search": a cell's topology search; "refine": its monotone-library step (warm starts from
+    # the cells it dominates and their designs as floors, core.design.dominance) on `base`.
+    stage: Mapped[str] = mapped_column(String(10), index=True, default="search", server_default="search")
+    base_id: Mapped[int | None] = mapped_column(ForeignKey("designs.id"))
+    # A search's best K designs (design JSON, best first): the refine stage's warm starts.
+    leaders: Mapped[list[Any] | None] = mapped_column(JSON)
+    base: Mapped[Design | None] = relationship(remote_side=[id], foreign_keys=[base_id])
     status: Mapped[str] = mapped_column(String(20), index=True, default="pending")
     error: Mapped[str | None] = mapped_column(Text)
     budget: Mapped[int] = mapped_column(Integer, default=0)
@@ -121,7 +129,10 @@ class DesignTask(Base):
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
     mission_id: Mapped[int] = mapped_column(ForeignKey("missions.id", ondelete="CASCADE"), index=True)
+    # The cell's library design: its refine-stage row, or (no refine stage) the search itself.
     design_id: Mapped[int | None] = mapped_column(ForeignKey("designs.id"), index=True)
+    # The search the refine stage starts from (None when the mission has no refine stage).
+    search_design_id: Mapped[int | None] = mapped_column(ForeignKey("designs.id"), index=True)
     kind: Mapped[str] = mapped_column(String(20))  # library | homogeneous
     mass_limit_kg: Mapped[float] = mapped_column(Float)
     depth_m: Mapped[float] = mapped_column(Float)
@@ -129,7 +140,13 @@ class DesignTask(Base):
     cached: Mapped[bool] = mapped_column(Boolean, default=False)  # reused a stored design
 
     mission: Mapped[Mission] = relationship(back_populates="tasks")
-    design: Mapped[Design | None] = relationship()
+    design: Mapped[Design | None] = relationship(foreign_keys=[design_id])
+    search_design: Mapped[Design | None] = relationship(foreign_keys=[search_design_id])
+
+    @property
+    def designs(self) -> list[Design]:
+        """Every design row the task needs: its search, then (if any) its refine stage."""
+        return [d for d in (self.search_design, self.design) if d is not None]
 
 
 class TopologyEvaluation(Base):

@@ -74,15 +74,28 @@ def _eval_stats(session: Session, design_ids: list[int]) -> dict[int, tuple[int,
     return {d: (int(n), float(w or 0.0)) for d, n, w in rows}
 
 
+FINISHED = ("succeeded", "infeasible", "failed", "cancelled")
+
+
 def task_progress(t: DesignTask, d: Design | None, stats: dict[int, tuple[int, float]],
-                  default_budget: int, fallback_wall_s: float | None) -> dict[str, Any]:
-    budget = (d.budget if d is not None and d.budget else default_budget)
-    done = d.topologies_done if d is not None else 0
-    status = d.status if d is not None else "pending"
-    wall = stats.get(d.id, (0, 0.0))[1] if d is not None else 0.0
+                  default_budget: int, fallback_wall_s: float | None,
+                  search: Design | None = None) -> dict[str, Any]:
+    """A task's progress over its stages: the search, then (with `search`) the refine row `d`.
+    Until the search is finished the status is the search's; topologies count both stages."""
+    searching = search is not None and search.status not in FINISHED
+    rows = [r for r in (search, d) if r is not None]
+    budget = sum(r.budget for r in rows if r.budget) or default_budget
+    if search is not None and not search.budget:
+        budget += default_budget
+    done = sum(r.topologies_done for r in rows)
+    status = search.status if searching else (d.status if d is not None else "pending")
+    now = search if searching else d
+    wall = stats.get(now.id, (0, 0.0))[1] if now is not None else 0.0
     per_topology = wall if wall > 0 else fallback_wall_s
-    finished = status in ("succeeded", "infeasible", "failed", "cancelled")
+    finished = status in FINISHED and not searching
     eta = 0.0 if finished else (None if per_topology is None else max(budget - done, 0) * per_topology)
+    best = d.best_rate_m2s if d is not None and d.best_rate_m2s is not None else (
+        search.best_rate_m2s if search is not None else None)
     return {
         "task_id": t.id,
         "kind": t.kind,
@@ -90,20 +103,22 @@ def task_progress(t: DesignTask, d: Design | None, stats: dict[int, tuple[int, f
         "depth_m": t.depth_m,
         "vehicle_count": t.vehicle_count,
         "design_id": t.design_id,
+        "search_design_id": t.search_design_id,
+        "stage": "search" if (search is None or searching) else "refine",
         "status": status,
         "cached": t.cached,
         "topologies_done": done,
         "topologies_budget": budget,
-        "best_rate_m2s": d.best_rate_m2s if d is not None else None,
+        "best_rate_m2s": best,
         "eta_s": eta,
-        "error": d.error if d is not None else None,
+        "error": (now.error if now is not None else None),
     }
 
 
 def mission_detail(session: Session, m: Mission, parallelism: int = 1) -> dict[str, Any]:
     """State plus per-design progress and an ETA (remaining topologies × mean time / CPUs)."""
     tasks = list(m.tasks)
-    design_ids = sorted({t.design_id for t in tasks if t.design_id is not None})
+    design_ids = sorted({i for t in tasks for i in (t.design_id, t.search_design_id) if i is not None})
     designs = {d.id: d for d in session.scalars(select(Design).where(Design.id.in_(design_ids)))}
     stats = _eval_stats(session, design_ids)
     walls = [w for n, w in stats.values() if n > 0 and w > 0]
@@ -114,7 +129,8 @@ def mission_detail(session: Session, m: Mission, parallelism: int = 1) -> dict[s
     remaining_s: float | None = 0.0
     for t in tasks:
         d = designs.get(t.design_id) if t.design_id is not None else None
-        p = task_progress(t, d, stats, budget, fallback)
+        search = designs.get(t.search_design_id) if t.search_design_id is not None else None
+        p = task_progress(t, d, stats, budget, fallback, search)
         progress.append(p)
         key = t.design_id if t.design_id is not None else -t.id
         if key in seen:
@@ -128,7 +144,7 @@ def mission_detail(session: Session, m: Mission, parallelism: int = 1) -> dict[s
     done = sum(p["topologies_done"] for p in unique.values())
     total = sum(p["topologies_budget"] for p in unique.values())
     out = mission_summary(m)
-    active = m.state in ("queued", "running")
+    active = m.state in ("queued", "running", "refining")
     out.update(
         {
             "spec": m.spec,
@@ -162,6 +178,7 @@ def design_summary(d: Design, flags: dict[int, tuple[bool, bool]] | None = None)
     return {
         "id": d.id,
         "status": d.status,
+        "stage": d.stage,
         "mass_limit_kg": d.mass_limit_kg,
         "depth_m": d.depth_m,
         "survey_rate_m2s": d.survey_rate_m2s,
