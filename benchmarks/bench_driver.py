@@ -139,14 +139,15 @@ def bare(prob: Quadratic, evaluate: EvaluateFn, log: list | None = None) -> np.n
 
 def driver(prob: Quadratic, evaluate: EvaluateFn, wrapped: bool = False, stall: bool = True) -> slsqp.SlsqpResult:
     if wrapped:  # as optimize_topology wraps prob.evaluate to time it
-        inner, spent = evaluate, [0.0]
+        inner, clock, spent = evaluate, time.perf_counter, 0.0
 
         def evaluate(x: np.ndarray, need_grad: bool) -> Evaluation:
-            t = time.perf_counter()
+            nonlocal spent
+            t = clock()
             try:
                 return inner(x, need_grad)
             finally:
-                spent[0] += time.perf_counter() - t
+                spent += clock() - t
 
     n = prob.n
     return minimize(evaluate, prob.x0(), np.zeros(n), np.ones(n), prob.eq_tol, prob.ineq_tol, max_iter=1000,

@@ -16,7 +16,7 @@ import numpy as np
 
 from core.design.initial import initial_theta
 from core.design.problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
-from core.design.slsqp import minimize, violation
+from core.design.slsqp import Evaluation, minimize, violation
 from core.grammar import Design
 
 XTOL_REL = 1e-4
@@ -65,14 +65,16 @@ def optimize_topology(
     t0 = time.perf_counter()
     prob = problem if problem is not None else TopologyProblem(design, task)
     th0 = theta0 if theta0 is not None else initial_theta(prob, power=task.physics.propulsion.power)
-    eval_time = [0.0]
+    eval_s = 0.0
+    prob_evaluate, clock = prob.evaluate, time.perf_counter  # bound once: called per evaluation
 
-    def evaluate(x: np.ndarray, need_grad: bool):
-        t = time.perf_counter()
+    def evaluate(x: np.ndarray, need_grad: bool) -> Evaluation:
+        nonlocal eval_s
+        t = clock()
         try:
-            return prob.evaluate(x, need_grad)
+            return prob_evaluate(x, need_grad)
         finally:
-            eval_time[0] += time.perf_counter() - t
+            eval_s += clock() - t
 
     x0 = prob.to_x(th0)
     iterations = evaluations = 0
@@ -125,7 +127,7 @@ def optimize_topology(
         theta=theta,
         metrics=metrics,
         reason=reason,
-        eval_s=eval_time[0],
+        eval_s=eval_s,
     )
 
 

@@ -14,6 +14,7 @@ their gradients. The driver
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -34,10 +35,13 @@ class Evaluation:
     dineq: np.ndarray | None = None  # [m_in, n]
 
     def finite(self) -> bool:
-        parts = [np.asarray([self.f]), self.eq, self.ineq]
-        if self.df is not None:
-            parts += [self.df, self.deq, self.dineq]  # type: ignore[list-item]
-        return all(bool(np.all(np.isfinite(p))) for p in parts)
+        """Every value (and gradient, if present) is finite."""
+        isfinite = np.isfinite  # one ufunc call per array, the methods' .all() (np.all is slower)
+        if not (math.isfinite(self.f) and isfinite(self.eq).all() and isfinite(self.ineq).all()):
+            return False
+        if self.df is None:
+            return True
+        return bool(isfinite(self.df).all() and isfinite(self.deq).all() and isfinite(self.dineq).all())
 
 
 EvaluateFn = Callable[[np.ndarray, bool], Evaluation]
@@ -81,10 +85,140 @@ def violation(ev: Evaluation, eq_tol: np.ndarray, ineq_tol: np.ndarray) -> float
     """Largest amount by which a constraint misses its tolerance (0 if feasible)."""
     worst = 0.0
     if ev.eq.size:
-        worst = max(worst, float(np.max(np.abs(ev.eq) - eq_tol)))
+        worst = max(worst, float((np.abs(ev.eq) - eq_tol).max()))
     if ev.ineq.size:
-        worst = max(worst, float(np.max(ev.ineq - ineq_tol)))
+        worst = max(worst, float((ev.ineq - ineq_tol).max()))
     return worst
+
+
+class _Run:
+    """One `minimize` run's state and NLopt callbacks (cheap: NLopt calls them several
+    times per point). The last Evaluation is kept by the bytes of x, so the objective and
+    constraint callbacks at one x share it; a line-search point (no gradient asked for) is
+    evaluated again, with gradients, only if NLopt later asks for them there."""
+
+    def __init__(self, opt: nlopt.opt, evaluate: EvaluateFn, eq_tol: np.ndarray, ineq_tol: np.ndarray,
+                 should_stop: Callable[[], bool] | None, stall_iters: int | None, stall_rtol: float,
+                 stall_violation: float):
+        self.opt, self.evaluate, self.should_stop = opt, evaluate, should_stop
+        self.eq_tol, self.ineq_tol = eq_tol, ineq_tol
+        self.stall_iters, self.stall_rtol, self.stall_violation = stall_iters, stall_rtol, stall_violation
+        self.key: bytes | None = None
+        self.ev: Evaluation | None = None
+        self.n_eval = self.n_grad = 0
+        self.reason: str | None = None
+        self.stalled: str | bool = False
+        self.best_x: np.ndarray | None = None  # best feasible point
+        self.best_f = np.inf
+        self.best_viol = np.inf  # smallest violation seen, at best_any_x
+        self.best_any_x: np.ndarray | None = None
+        self.last_x: np.ndarray | None = None  # last point evaluated with gradients
+        self.best_merit = np.inf
+        self.best_merit_x: np.ndarray | None = None
+        self.since_gain = 0
+        self.best_grad_viol = np.inf
+        self.since_viol_gain = 0
+
+    def stop(self, reason: str) -> None:
+        if self.reason is None:
+            self.reason = reason
+        self.opt.force_stop()
+
+    def at(self, x: np.ndarray, need_grad: bool) -> Evaluation | None:
+        """The Evaluation at x (NLopt's own buffer: copied before it is kept), or None once stopped."""
+        if self.reason is not None:
+            return None
+        key = x.tobytes()
+        ev = self.ev if self.key == key else None
+        if ev is not None and (ev.df is not None or not need_grad):
+            return ev
+        if self.should_stop is not None and self.should_stop():
+            self.stop("cancelled")
+            return None
+        try:
+            ev = self.evaluate(x.copy(), need_grad)
+        except Exception as exc:  # recorded, never raised through NLopt
+            self.stop(f"error in evaluation: {type(exc).__name__}: {exc}")
+            return None
+        self.n_eval += 1
+        if need_grad:
+            self.n_grad += 1
+        if not ev.finite():
+            self.stop("non-finite value or gradient")
+            return None
+        self.key, self.ev = key, ev
+        viol = violation(ev, self.eq_tol, self.ineq_tol)
+        kept = None  # one copy of x for all the points kept below (none of them is modified)
+        if viol <= 0.0 and ev.f < self.best_f:
+            kept = x.copy()
+            self.best_x, self.best_f = kept, ev.f
+        if need_grad:
+            if kept is None:
+                kept = x.copy()
+            self.last_x = kept
+            if self.stall_iters is not None:
+                self.progress(ev.f, viol)
+        if viol < self.best_viol:
+            self.best_viol, self.best_any_x = viol, kept if kept is not None else x.copy()
+        return ev
+
+    def progress(self, f: float, viol: float) -> None:
+        """Count gradient evaluations since the best merit last improved (see `minimize`)."""
+        stall_iters = self.stall_iters
+        assert stall_iters is not None
+        if not math.isfinite(self.best_merit):  # nowhere near feasible yet: is the violation falling?
+            if viol < self.best_grad_viol * (1.0 - INFEASIBLE_RTOL):
+                self.best_grad_viol, self.since_viol_gain = viol, 0
+            else:
+                self.since_viol_gain += 1
+            if self.since_viol_gain >= INFEASIBLE_STALL_FACTOR * stall_iters and viol > self.stall_violation:
+                self.stalled = "infeasible"
+                self.opt.force_stop()
+                return
+        merit = f + STALL_PENALTY * viol if viol <= self.stall_violation else np.inf
+        best = self.best_merit
+        if merit < best - self.stall_rtol * max(abs(best), 1e-12) or not math.isfinite(best):
+            self.since_gain = 0
+        else:
+            self.since_gain += 1
+        if merit < best:
+            self.best_merit, self.best_merit_x = merit, self.last_x
+        if math.isfinite(self.best_merit) and self.since_gain >= stall_iters:
+            self.stalled = "converged"
+            self.opt.force_stop()
+
+    # NLopt's callbacks: fill its arrays in place from the shared Evaluation.
+    def objective(self, x: np.ndarray, grad: np.ndarray) -> float:
+        ev = self.at(x, grad.size > 0)
+        if ev is None:
+            if grad.size:
+                grad[:] = 0.0
+            return 0.0
+        if grad.size:
+            grad[:] = ev.df
+        return float(ev.f)
+
+    def equalities(self, result: np.ndarray, x: np.ndarray, grad: np.ndarray) -> None:
+        ev = self.at(x, grad.size > 0)
+        if ev is None:
+            result[:] = 0.0
+            if grad.size:
+                grad[:] = 0.0
+            return
+        result[:] = ev.eq
+        if grad.size:
+            grad[:] = ev.deq
+
+    def inequalities(self, result: np.ndarray, x: np.ndarray, grad: np.ndarray) -> None:
+        ev = self.at(x, grad.size > 0)
+        if ev is None:
+            result[:] = 0.0
+            if grad.size:
+                grad[:] = 0.0
+            return
+        result[:] = ev.ineq
+        if grad.size:
+            grad[:] = ev.dineq
 
 
 def minimize(
@@ -124,104 +258,12 @@ def minimize(
     eq_tol = np.asarray(eq_tol, dtype=float)
     ineq_tol = np.asarray(ineq_tol, dtype=float)
     opt = nlopt.opt(nlopt.LD_SLSQP, n)
-    state: dict = {"key": None, "ev": None, "n_eval": 0, "n_grad": 0, "reason": None,
-                   "best_x": None, "best_f": np.inf, "best_viol": np.inf, "best_any_x": None,
-                   "stalled": False, "last_x": None, "best_merit": np.inf, "best_merit_x": None, "since_gain": 0,
-                   "best_grad_viol": np.inf, "since_viol_gain": 0}
-
-    def stop(reason: str | None) -> None:
-        if state["reason"] is None:
-            state["reason"] = reason
-        opt.force_stop()
-
-    def at(x: np.ndarray, need_grad: bool) -> Evaluation | None:
-        if state["reason"] is not None:
-            return None
-        key = x.tobytes()
-        ev: Evaluation | None = state["ev"] if state["key"] == key else None
-        if ev is None or (need_grad and ev.df is None):
-            if should_stop is not None and should_stop():
-                stop("cancelled")
-                return None
-            try:
-                ev = evaluate(x.copy(), need_grad)
-            except Exception as exc:  # recorded, never raised through NLopt
-                stop(f"error in evaluation: {type(exc).__name__}: {exc}")
-                return None
-            state["n_eval"] += 1
-            state["n_grad"] += int(need_grad)
-            if not ev.finite():
-                stop("non-finite value or gradient")
-                return None
-            state["key"], state["ev"] = key, ev
-            viol = violation(ev, eq_tol, ineq_tol)
-            if viol <= 0.0 and ev.f < state["best_f"]:
-                state["best_x"], state["best_f"] = x.copy(), ev.f
-            if need_grad:
-                state["last_x"] = x.copy()
-                if stall_iters is not None:
-                    _progress(ev.f, viol)
-            if viol < state["best_viol"]:
-                state["best_viol"], state["best_any_x"] = viol, x.copy()
-        return ev
-
-    def _progress(f: float, viol: float) -> None:
-        """Count gradient evaluations since the best merit last improved (see the docstring)."""
-        if not np.isfinite(state["best_merit"]):  # nowhere near feasible yet: is the violation falling?
-            if viol < state["best_grad_viol"] * (1.0 - INFEASIBLE_RTOL):
-                state["best_grad_viol"], state["since_viol_gain"] = viol, 0
-            else:
-                state["since_viol_gain"] += 1
-            if state["since_viol_gain"] >= INFEASIBLE_STALL_FACTOR * stall_iters and viol > stall_violation:
-                state["stalled"] = "infeasible"
-                opt.force_stop()
-                return
-        merit = f + STALL_PENALTY * viol if viol <= stall_violation else np.inf
-        best = state["best_merit"]
-        if merit < best - stall_rtol * max(abs(best), 1e-12) or not np.isfinite(best):
-            state["since_gain"] = 0
-        else:
-            state["since_gain"] += 1
-        if merit < best:
-            state["best_merit"], state["best_merit_x"] = merit, state["last_x"]
-        if np.isfinite(state["best_merit"]) and state["since_gain"] >= stall_iters:
-            state["stalled"] = "converged"
-            opt.force_stop()
-
-    def objective(x: np.ndarray, grad: np.ndarray) -> float:
-        ev = at(x, grad.size > 0)
-        if ev is None:
-            if grad.size:
-                grad[:] = 0.0
-            return 0.0
-        if grad.size:
-            grad[:] = ev.df
-        return float(ev.f)
-
-    def constraint(values: str, jacobian: str):  # noqa: ANN202
-        """An NLopt vector-constraint callback filling `result` (and `grad`) from one Evaluation."""
-
-        def fill(result: np.ndarray, x: np.ndarray, grad: np.ndarray) -> None:
-            ev = at(x, grad.size > 0)
-            if ev is None:
-                result[:] = 0.0
-                if grad.size:
-                    grad[:] = 0.0
-                return
-            result[:] = getattr(ev, values)
-            if grad.size:
-                grad[:] = getattr(ev, jacobian)
-
-        return fill
-
-    equalities = constraint("eq", "deq")
-    inequalities = constraint("ineq", "dineq")
-
-    opt.set_min_objective(objective)
+    run = _Run(opt, evaluate, eq_tol, ineq_tol, should_stop, stall_iters, stall_rtol, stall_violation)
+    opt.set_min_objective(run.objective)
     if eq_tol.size:
-        opt.add_equality_mconstraint(equalities, list(eq_tol))
+        opt.add_equality_mconstraint(run.equalities, list(eq_tol))
     if ineq_tol.size:
-        opt.add_inequality_mconstraint(inequalities, list(ineq_tol))
+        opt.add_inequality_mconstraint(run.inequalities, list(ineq_tol))
     opt.set_lower_bounds(list(map(float, lower)))
     opt.set_upper_bounds(list(map(float, upper)))
     opt.set_maxeval(int(max_iter))
@@ -238,12 +280,12 @@ def minimize(
         code = nlopt.FORCED_STOP
     except nlopt.RoundoffLimited:
         code = nlopt.ROUNDOFF_LIMITED
-        state["reason"] = state["reason"] or "roundoff limited"
+        run.reason = run.reason or "roundoff limited"
     except Exception as exc:  # SystemError from callbacks, RuntimeError = FAILURE, ...
         code = int(opt.last_optimize_result())
-        state["reason"] = state["reason"] or f"NLopt {type(exc).__name__}: {exc}"
-    if code == nlopt.FORCED_STOP and state["reason"] is None and not state["stalled"]:
-        state["reason"] = "forced stop"
+        run.reason = run.reason or f"NLopt {type(exc).__name__}: {exc}"
+    if code == nlopt.FORCED_STOP and run.reason is None and not run.stalled:
+        run.reason = "forced stop"
 
     # Verify the returned point ourselves; fall back on the best feasible point seen.
     def rank(viol: float, f: float) -> tuple[int, float]:
@@ -252,7 +294,7 @@ def minimize(
         return (1, f + STALL_PENALTY * viol) if viol <= stall_violation else (2, viol)
 
     best: tuple[float, float, np.ndarray] | None = None
-    seen = [state["best_x"], state["best_merit_x"], state["best_any_x"], state["last_x"]]
+    seen = [run.best_x, run.best_merit_x, run.best_any_x, run.last_x]
     checked: set[bytes] = set()
     for x in [x_out] + [x for x in seen if x is not None]:
         x = np.clip(x, lower, upper)
@@ -269,8 +311,8 @@ def minimize(
         if best is None or rank(viol, ev.f) < rank(best[0], best[1]):
             best = (viol, ev.f, x)
     if best is None:
-        x_fin = state["best_any_x"] if state["best_any_x"] is not None else x0
-        viol, f_val = float(state["best_viol"]), float("nan")
+        x_fin = run.best_any_x if run.best_any_x is not None else x0
+        viol, f_val = float(run.best_viol), float("nan")
     else:
         viol, f_val, x_fin = best
     return SlsqpResult(
@@ -278,10 +320,10 @@ def minimize(
         f=float(f_val),
         feasible=bool(viol <= 0.0 and np.isfinite(f_val)),
         max_violation=float(max(viol, 0.0)) if np.isfinite(viol) else float("inf"),
-        evaluations=int(state["n_eval"]),
-        gradient_evaluations=int(state["n_grad"]),
+        evaluations=int(run.n_eval),
+        gradient_evaluations=int(run.n_grad),
         nlopt_code=code,
-        nlopt_message=f"stalled ({state['stalled']})" if state["stalled"] else _MESSAGES.get(code, str(code)),
+        nlopt_message=f"stalled ({run.stalled})" if run.stalled else _MESSAGES.get(code, str(code)),
         wall_s=time.perf_counter() - t0,
-        reason=state["reason"],
+        reason=run.reason,
     )

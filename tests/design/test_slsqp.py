@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.design.slsqp import Evaluation, minimize
+from core.design.slsqp import Evaluation, minimize, violation
 
 
 def _quadratic(calls: list | None = None, nan_when=None, raise_when=None):
@@ -105,3 +105,124 @@ def test_a_hopeless_problem_stalls_instead_of_using_the_whole_budget():
     assert res.gradient_evaluations < free.gradient_evaluations
     assert res.max_violation == pytest.approx(free.max_violation, rel=0.05)  # nothing much was missed
     assert res.max_violation >= 1.0 - 1e-6
+
+
+class _Sphere:
+    """min ½|x − c|² on [0, 1]^40 s.t. a·x = b, |x − ½|² = r², g·x ≤ h, Σx ≤ s: analytic, with
+    equality and inequality constraints, so NLopt calls three callbacks at each point."""
+
+    N = 40
+
+    def __init__(self):
+        rng = np.random.default_rng(3)
+        self.c = rng.uniform(-0.5, 1.5, self.N)
+        self.a = rng.uniform(0.0, 1.0, self.N) / self.N
+        self.b = float(self.a @ np.full(self.N, 0.45))
+        self.g = rng.standard_normal(self.N) / self.N
+        self.h = float(self.g @ np.full(self.N, 0.5))
+        self.calls: list[tuple[bytes, bool]] = []
+
+    def values(self, x: np.ndarray, grad: bool) -> Evaluation:
+        e = x - 0.5
+        f = 0.5 * float((x - self.c) @ (x - self.c))
+        eq = np.array([self.a @ x - self.b, (e @ e - 0.05 * self.N) / self.N])
+        ineq = np.array([self.g @ x - self.h, (x.sum() - 0.4 * self.N) / self.N])
+        if not grad:
+            return Evaluation(f, eq, ineq)
+        return Evaluation(f, eq, ineq, x - self.c, np.vstack([self.a, 2.0 * e / self.N]),
+                          np.vstack([self.g, np.full(self.N, 1.0 / self.N)]))
+
+    def evaluate(self, x: np.ndarray, grad: bool) -> Evaluation:
+        self.calls.append((x.tobytes(), grad))
+        return self.values(x, grad)
+
+
+def _counting_nlopt(monkeypatch, prob: _Sphere) -> list:
+    """Wraps NLopt's callbacks (the real NLopt still runs): records each (kind, x, with gradient)
+    and whether what the driver returned to NLopt equals the problem's values at that x."""
+    import nlopt
+
+    from core.design import slsqp
+
+    real = nlopt.opt
+    log: list = []
+
+    def check(kind: str, x: np.ndarray, grad: np.ndarray, got: np.ndarray) -> None:
+        ev = prob.values(x.copy(), grad.size > 0)
+        want = {"f": np.array([ev.f]), "eq": ev.eq, "ineq": ev.ineq}[kind]
+        ok = np.array_equal(got, want)
+        if grad.size:
+            ok = ok and np.array_equal(grad, {"f": ev.df, "eq": ev.deq, "ineq": ev.dineq}[kind])
+        log.append((kind, x.tobytes(), grad.size > 0, ok))
+
+    class Counting(real):
+        def set_min_objective(self, f):
+            def wrapped(x, grad):
+                value = f(x, grad)
+                check("f", x, grad, np.array([value]))
+                return value
+            return super().set_min_objective(wrapped)
+
+        def _wrap(self, kind, c):
+            def wrapped(result, x, grad):
+                c(result, x, grad)
+                check(kind, x, grad, result)
+            return wrapped
+
+        def add_equality_mconstraint(self, c, tol):
+            return super().add_equality_mconstraint(self._wrap("eq", c), tol)
+
+        def add_inequality_mconstraint(self, c, tol):
+            return super().add_inequality_mconstraint(self._wrap("ineq", c), tol)
+
+    monkeypatch.setattr(slsqp.nlopt, "opt", Counting)
+    return log
+
+
+@pytest.mark.parametrize("stall_iters", [None, 12])
+def test_one_evaluation_per_point_shared_by_the_objective_and_constraint_callbacks(monkeypatch, stall_iters):
+    prob = _Sphere()
+    log = _counting_nlopt(monkeypatch, prob)
+    n = _Sphere.N
+    res = minimize(prob.evaluate, np.full(n, 0.2), np.zeros(n), np.ones(n), np.full(2, 1e-8), np.full(2, 1e-8),
+                   max_iter=1000, xtol_rel=1e-4, ftol_rel=1e-6, stall_iters=stall_iters)
+    assert res.feasible and res.reason is None
+    during = prob.calls[: res.evaluations]  # then come the driver's own re-checks
+    assert len(prob.calls) > res.evaluations or res.evaluations == len(during)
+    # NLopt called back several times per point, and got the problem's own numbers each time.
+    assert all(ok for *_, ok in log)
+    assert {k for k, *_ in log} == {"f", "eq", "ineq"}
+    points = {x for _, x, _, _ in log}
+    assert len(log) >= 2.5 * len(points) and len(points) >= 20
+    # Each point is evaluated once, plus once more with gradients only where NLopt first asked
+    # for values alone (a line-search trial) and then for gradients there.
+    asked_grad = {x for _, x, g, _ in log if g}
+    values_first = {x for x in points if next(g for _, y, g, _ in log if y == x) is False}
+    assert len(during) == len(points) + len(values_first & asked_grad)
+    assert sorted(during) == sorted({*((x, False) for x in values_first), *((x, True) for x in asked_grad)})
+    assert res.gradient_evaluations == len(asked_grad)
+    assert [x for x, g in during if g] == list(dict.fromkeys(x for _, x, g, _ in log if g))  # in NLopt's order
+
+
+def test_a_stopped_run_returns_the_best_feasible_point_it_saw():
+    """NLopt passes views of its own x buffer; the points the driver keeps must be copies. Here
+    the model is NaN at one point late in the run, which stops it: the result must be exactly
+    the best feasible point evaluated before that one."""
+    n = _Sphere.N
+    tol = np.full(2, 1e-4)
+    args = (np.full(n, 0.2), np.zeros(n), np.ones(n), tol, tol)
+    full = minimize(_Sphere().evaluate, *args, max_iter=1000, xtol_rel=1e-4, ftol_rel=1e-6)
+    prob, stop_at = _Sphere(), full.evaluations - 4
+
+    def evaluate(x: np.ndarray, grad: bool) -> Evaluation:
+        ev = prob.evaluate(x, grad)
+        return ev if len(prob.calls) != stop_at else Evaluation(float("nan"), ev.eq, ev.ineq, ev.df, ev.deq, ev.dineq)
+
+    res = minimize(evaluate, *args, max_iter=1000, xtol_rel=1e-4, ftol_rel=1e-6)
+    assert res.reason == "non-finite value or gradient"
+    seen = [np.frombuffer(x) for x, _ in prob.calls[: stop_at - 1]]
+    feasible = [(prob.values(x, False).f, i) for i, x in enumerate(seen)
+                if violation(prob.values(x, False), tol, tol) <= 0.0]
+    assert len(feasible) >= 2
+    best = seen[min(feasible)[1]]
+    assert res.feasible and np.array_equal(res.x, best)
