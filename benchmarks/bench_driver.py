@@ -22,6 +22,9 @@ iterations to solve.
    into the bare callbacks is the floor (Python call + filling the arrays). The driver runs
    with its stall rule on, as continuous.py runs it, and so stops before the end of the log.
 
+3. NLopt's own time: real NLopt with the bare callbacks and the look-up problem, less the
+   bare replay.
+
 Microseconds per callback; medians of --runs.
 """
 from __future__ import annotations
@@ -244,6 +247,7 @@ def main() -> None:
     x_bare = bare(prob, prob.evaluate, log)
     res = driver(prob, prob.evaluate, stall=False)
     n_grad = sum(1 for _, _, g in log if g)
+    grad_points = len({x.tobytes() for _, x, g in log if g})  # SLSQP iterations
     print(f"n = {args.n}, 3 equalities, 3 inequalities: {len(log)} NLopt callbacks ({n_grad} with gradients), "
           f"driver: {res.evaluations} distinct evaluations, {res.gradient_evaluations} with gradients, "
           f"'{res.nlopt_message}'; bare and driver end at the same x: {bool(np.array_equal(x_bare, res.x))}")
@@ -285,6 +289,11 @@ def main() -> None:
     for name, t, k in (("bare", t_rb, n_rb), ("driver", t_rd, n_rd), ("+wrap", t_rw, n_rd)):
         print(f"{name:>8} {k:>9} {1e3 * t:>9.3f} {1e6 * t / k:>18.2f} {1e6 * (t / k - t_rb / n_rb):>+24.2f}")
     print(f"driver / bare per callback: {(t_rd / n_rd) / (t_rb / n_rb):.2f}x")
+
+    print("\n3. NLopt itself: real NLopt with the bare callbacks and the look-up problem, less the bare replay")
+    t_nl = median_time(lambda: bare(prob, evaluate), args.runs)
+    print(f"SLSQP + its Python binding: {1e3 * (t_nl - t_rb):.3f} ms per run, {1e6 * (t_nl - t_rb) / n_rb:.1f} us "
+          f"per callback, {1e6 * (t_nl - t_rb) / grad_points:.1f} us per SLSQP iteration ({grad_points} points with gradients)")
 
 
 if __name__ == "__main__":
