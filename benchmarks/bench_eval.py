@@ -7,8 +7,8 @@ Designs: the grammar sampler's for fixed seeds, by default ~400-460-triangle des
 (seed 8: 456 triangles, 40 parameters, with extra thrusters). The point: the design's
 starting θ (initial_theta), nudged by a different 1e-6 step on every call, so no cache
 in either path can answer a repeated call. Both paths in the same process, one thread
-(torch.set_num_threads(1), OMP_NUM_THREADS=1, pinned to one core); each time is the
-median of repeated runs. Also printed: the one-off set-up of TopologyProblem (per
+(torch.set_num_threads(1), OMP_NUM_THREADS=1, pinned to one core), taking turns call by
+call so that both see the same load; each time is the median of repeated runs. Also printed: the one-off set-up of TopologyProblem (per
 topology) and how far the two paths' numbers at the same point are apart: the largest
 |Δ| of the values (scaled as NLopt sees them, O(1)) and of the Jacobian entries relative
 to the largest entry of their row. Issue 12's target: ≤ 0.3 ms per evaluation with Jacobians.
@@ -37,16 +37,22 @@ PATHS = ("native", "torch")
 POINTS = 16  # distinct points cycled through
 
 
-def median_time(fn: Callable[[int], object], min_runs: int = 7, min_seconds: float = 0.3) -> float:
-    fn(0)  # warm-up
-    times: list[float] = []
+def median_times(fns: dict[str, Callable[[int], object]], min_runs: int = 9, min_seconds: float = 0.5) -> dict[str, float]:
+    """Median time of each fn(k), k = 0, 1, ...; the fns take turns (alternating which goes first)
+    so that both see the same machine load."""
+    for fn in fns.values():
+        fn(0)  # warm-up
+    times: dict[str, list[float]] = {name: [] for name in fns}
+    order = list(fns)
     start = time.perf_counter()
-    while len(times) < min_runs or time.perf_counter() - start < min_seconds:
-        k = len(times)
-        t0 = time.perf_counter()
-        fn(k)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    k = 0
+    while k < min_runs or time.perf_counter() - start < min_seconds:
+        for name in order if k % 2 == 0 else order[::-1]:
+            t0 = time.perf_counter()
+            fns[name](k)
+            times[name].append(time.perf_counter() - t0)
+        k += 1
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
 def rows(ev: Evaluation) -> tuple[np.ndarray, np.ndarray]:
@@ -100,8 +106,10 @@ def main() -> None:
             x0 = ref.to_x(initial_theta(ref, power=physics.propulsion.power))
             step = np.random.default_rng(seed).choice([-1.0, 1.0], x0.size)
             xs = [np.clip(x0 + 1e-6 * k * step, 0.0, 1.0) for k in range(POINTS)]
-            times = {(p, g): median_time(lambda k, p=p, g=g: probs[p].evaluate(xs[k % POINTS], g))
-                     for p in PATHS for g in (True, False)}
+            times: dict[tuple[str, bool], float] = {}
+            for g in (True, False):
+                med = median_times({p: lambda k, p=p, g=g: probs[p].evaluate(xs[k % POINTS], g) for p in PATHS})
+                times.update({(p, g): t for p, t in med.items()})
             dv, dj = differences(*(probs[p].evaluate(xs[0], True) for p in PATHS))
             dv = max(dv, differences(*(probs[p].evaluate(xs[0], False) for p in PATHS))[0])
             for g in (True, False):
