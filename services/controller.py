@@ -524,6 +524,12 @@ class Controller:
                     if d.stage == "refine" and not self._refine_ready(m, t):
                         continue  # waits (pending) for its search and the cells it dominates
                     seen.add(d.id)
+                    if d.stage == "refine" and d.base is not None and d.base.status == "failed" \
+                            and d.status in ("pending", "cancelled") and d.id not in self._streams:
+                        # a failed search is not papered over by its cell's floors: the cell fails
+                        d.status, d.finished_at = "failed", utcnow()
+                        d.error = f"its search failed: {d.base.error}"
+                        continue
                     # No task of ours streams it (new, cancelled, or orphaned by a restart).
                     if d.id in self._streams or d.status not in ("pending", "running", "cancelled"):
                         continue

@@ -119,7 +119,7 @@ def _inherited(design: dict[str, Any], donor: Cell) -> dict[str, Any]:
 def refine(task: DesignTask, own: dict[str, Any] | None, donors: list[Donor], k: int, *,
            max_iter: int = 1000, should_stop: Callable[[], bool] | None = None) -> Iterator[TopologyRecord]:
     """Warm starts and floors for `task`'s cell (module docstring); one record per warm start,
-    then one per adopted floor. A record carrying `design` is a new best over `own`."""
+    then one per floor (adopted or not). A record carrying `design` is a new best over `own`."""
     cell = Cell(task.mass_limit_kg, task.depth_m)
     starts = warm_starts(donors, k)
     floors = [(d.cell, d.final) for d in sorted(donors, key=lambda d: d.cell) if d.final]
@@ -152,17 +152,20 @@ def refine(task: DesignTask, own: dict[str, Any] | None, donors: list[Donor], k:
             iterations=res.iterations, nlopt_code=res.nlopt_code, wall_s=res.wall_s, reason=res.reason,
             best_so_far_m2s=(best or {}).get("candidate", {}).get("survey_rate_m2s"),
             best_sortie_rate_m2s=best_rate, design=design_out)
-    for source, final in floors:
-        rate = sortie_rate(final)
-        if rate is None or not feasible_floor(final, cell) or (best_rate is not None and rate <= best_rate):
-            continue
-        best, best_rate = _inherited(final, source), rate
-        c = final.get("candidate") or {}
+    for source, final in floors:  # one record per floor, adopted or not
+        rate, c = sortie_rate(final), final.get("candidate") or {}
+        ok = rate is not None and feasible_floor(final, cell)
+        adopt = ok and (best_rate is None or rate > best_rate)
+        if adopt:
+            best, best_rate = _inherited(final, source), rate
         yield TopologyRecord(
             index=index, budget=budget, topology_hash=final.get("topology_hash", ""),
             explanation=f"{final.get('explanation', '')} (the design of {source.label()}, as it is)",
-            feasible=True, survey_rate_m2s=c.get("survey_rate_m2s"), sortie_rate_m2s=rate,
-            best_so_far_m2s=c.get("survey_rate_m2s"), best_sortie_rate_m2s=rate, design=best)
+            feasible=ok, survey_rate_m2s=c.get("survey_rate_m2s") if ok else None,
+            sortie_rate_m2s=rate if ok else None,
+            reason=None if ok else f"not feasible for {cell.label()} as it is (mass or depth rating)",
+            best_so_far_m2s=(best or {}).get("candidate", {}).get("survey_rate_m2s"),
+            best_sortie_rate_m2s=best_rate, design=best if adopt else None)
         index += 1
 
 

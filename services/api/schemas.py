@@ -91,6 +91,7 @@ class DesignSummary(_Out):
     id: int
     status: DesignStatus
     stage: DesignStage
+    base_id: int | None  # a refine row's search (None for a search)
     mass_limit_kg: float
     depth_m: float
     survey_rate_m2s: float | None

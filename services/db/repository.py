@@ -179,6 +179,7 @@ def design_summary(d: Design, flags: dict[int, tuple[bool, bool]] | None = None)
         "id": d.id,
         "status": d.status,
         "stage": d.stage,
+        "base_id": d.base_id,  # a refine row's search
         "mass_limit_kg": d.mass_limit_kg,
         "depth_m": d.depth_m,
         "survey_rate_m2s": d.survey_rate_m2s,

@@ -168,9 +168,11 @@ def test_dispatch_and_stream_threads_stay_bounded_on_a_100_cell_mission(tmp_path
     gate.touch()  # the searches wait until the first sample is taken
 
     masses = [100.0 + 10 * i for i in range(50)]
-    big_id, _ = controller.submit(tiny_mission("100-cells", homogeneous_counts=[], mass_limits_kg=masses))
+    # one search row per cell (no refine stage): the counts below are of searches
+    big_id, _ = controller.submit(tiny_mission("100-cells", homogeneous_counts=[], mass_limits_kg=masses,
+                                               refine_top_k=0))
     late_id, _ = controller.submit(tiny_mission("late", homogeneous_counts=[], mass_limits_kg=[7000, 7100],
-                                                depth_cutoffs_m=[1000]))
+                                                depth_cutoffs_m=[1000], refine_top_k=0))
     samples: list[dict] = []
 
     def sample() -> None:
@@ -281,12 +283,13 @@ def test_two_missions_planned_in_one_step_share_the_design_rows(tmp_path, tiny_t
     b, _ = controller.submit(tiny_mission("b", homogeneous_counts=[], fleet_mass_kg=5000))
     controller.step()
     with controller.db.read_session() as s:
-        tasks = s.execute(select(DesignTask.mission_id, DesignTask.design_id)).all()
-        assert s.scalar(select(func.count(Design.id))) == 4
-    assert sorted(d for m, d in tasks if m == a) == sorted(d for m, d in tasks if m == b)
+        tasks = s.execute(select(DesignTask.mission_id, DesignTask.design_id, DesignTask.search_design_id)).all()
+        stages = dict(s.execute(select(Design.stage, func.count(Design.id)).group_by(Design.stage)).all())
+        assert stages == {"search": 4, "refine": 4}  # one search and one refine row per cell, shared
+    assert sorted(row[1:] for row in tasks if row[0] == a) == sorted(row[1:] for row in tasks if row[0] == b)
     assert controller.run_until_done(b, timeout_s=300) == "succeeded"
     assert controller.run_until_done(a, timeout_s=300) == "succeeded"
-    assert len(task.submitted) == 4
+    assert len(task.submitted) == 4  # searches (the refine stage is a task of its own)
     controller.db.dispose()
 
 

@@ -61,7 +61,9 @@ def test_mission_succeeds_and_results_agree(server, finished):
     progress = finished["progress"]
     assert progress["designs_total"] == 4  # N=4 → 1000 kg at full depth is a library design
     assert all(d["status"] in ("succeeded", "infeasible") for d in progress["designs"])
-    assert all(0 < d["topologies_done"] <= d["topologies_budget"] == 2 for d in progress["designs"])
+    # both stages: the search's 2 topologies, then the refine stage's warm starts and floors
+    assert all(2 <= d["topologies_done"] <= d["topologies_budget"] for d in progress["designs"])
+    assert all(d["stage"] == "refine" and d["search_design_id"] is not None for d in progress["designs"])
     with server.client() as c:
         designs = c.get(f"/v1/missions/{mission_id}/designs").json()["items"]
         fleet = c.get(f"/v1/missions/{mission_id}/fleet").json()
@@ -74,11 +76,15 @@ def test_mission_succeeds_and_results_agree(server, finished):
             assert count >= 1 and d["status"] == "succeeded" and d["candidate"]
             assert d["has_mesh"] and d["has_image"]
             assert d["survey_rate_m2s"] == pytest.approx(d["candidate"]["survey_rate_m2s"])
-            assert d["evaluations"] and max(e["index"] for e in d["evaluations"]) < 2
+            assert d["stage"] == "refine" and d["base_id"] is not None
+            searched = c.get(f"/v1/designs/{d['base_id']}").json()  # its search: 2 topologies
+            assert searched["stage"] == "search" and max(e["index"] for e in searched["evaluations"]) < 2
+            assert d["topologies_done"] == d["topologies_budget"] == len(d["evaluations"])
 
         # The mission time is the solver's answer on the stored candidate records.
         spec = Mission.model_validate(finished["spec"])
-        candidates = [Candidate.from_mapping({**d["candidate"], "id": str(i), "depth_m": d["depth_m"]})
+        # (a design adopted from a deeper cell keeps its own depth rating: its candidate's)
+        candidates = [Candidate.from_mapping({"depth_m": d["depth_m"], **d["candidate"], "id": str(i)})
                       for i, d in stored.items()
                       if d["status"] == "succeeded" and str(i) in library_ids]
         again = solve_fleet(candidates, spec.depth_bins(), spec.fleet_mass_kg, spec.charge_time_s)
@@ -93,7 +99,7 @@ def test_mission_succeeds_and_results_agree(server, finished):
         assert row["vehicle_count"] == 4 and row["mass_per_vehicle_kg"] == pytest.approx(1000.0)
         homo = stored[int(row["design_id"])]
         if homo["status"] == "succeeded":
-            one = Candidate.from_mapping({**homo["candidate"], "id": "h", "depth_m": homo["depth_m"]})
+            one = Candidate.from_mapping({"depth_m": homo["depth_m"], **homo["candidate"], "id": "h"})
             t = solve_fleet([one], spec.depth_bins(), 4 * one.mass_kg * (1 + 1e-9), spec.charge_time_s)
             assert row["mission_time_s"] == pytest.approx(t.mission_time_s, rel=1e-9)
             assert row["mission_time_s"] >= fleet["mission_time_s"] * (1 - 1e-9)
@@ -153,7 +159,7 @@ def test_cancel_mid_run_stops_the_tasks(server):
             time.sleep(0.3)
         with _db(server) as db:
             pids = [p for (p,) in db.execute(
-                "SELECT DISTINCT d.worker_pid FROM designs d JOIN design_tasks t ON t.design_id = d.id "
+                "SELECT DISTINCT d.worker_pid FROM designs d JOIN design_tasks t ON d.id IN (t.design_id, t.search_design_id) "
                 "WHERE t.mission_id = ? AND d.status = 'running' AND d.worker_pid IS NOT NULL", (mission_id,))]
         assert pids, "a design should be running"
         t = time.monotonic()
@@ -172,7 +178,7 @@ def test_cancel_mid_run_stops_the_tasks(server):
         assert before is None or now is None or now - before <= 10, f"worker {pid} still busy"
     # ... and no further rows appear.
     with _db(server) as db:
-        q = ("SELECT COUNT(*) FROM topology_evaluations e JOIN design_tasks t ON t.design_id = e.design_id "
+        q = ("SELECT COUNT(*) FROM topology_evaluations e JOIN design_tasks t ON e.design_id IN (t.design_id, t.search_design_id) "
              "WHERE t.mission_id = ?")
         rows = db.execute(q, (mission_id,)).fetchone()[0]
         time.sleep(2.0)
@@ -182,7 +188,8 @@ def test_cancel_mid_run_stops_the_tasks(server):
 
 def test_worker_death_is_retried(server):
     with server.client() as c:
-        r = c.post("/v1/missions", json=tiny_mission("worker-death", seed=23, topologies=3,
+        # enough topologies that the kill lands mid-search (a native search does one in ~0.05 s)
+        r = c.post("/v1/missions", json=tiny_mission("worker-death", seed=23, topologies=40,
                                                       homogeneous_counts=[]))
         mission_id = r.json()["id"]
         victim = None
@@ -190,9 +197,10 @@ def test_worker_death_is_retried(server):
         while victim is None and time.monotonic() < deadline:
             with _db(server) as db:
                 victim = db.execute(
-                    "SELECT d.id, d.worker_pid FROM designs d JOIN design_tasks t ON t.design_id = d.id "
+                    "SELECT d.id, d.worker_pid FROM designs d JOIN design_tasks t ON d.id IN (t.design_id, t.search_design_id) "
                     "WHERE t.mission_id = ? AND d.status = 'running' AND d.worker_pid IS NOT NULL "
-                    "AND d.topologies_done >= 1 AND d.topologies_done < d.budget", (mission_id,)).fetchone()
+                    "AND d.stage = 'search' AND d.topologies_done >= 1 AND d.topologies_done < d.budget - 10",
+                    (mission_id,)).fetchone()
             time.sleep(0.2)
         assert victim is not None, "no design was caught mid-search"
         design_id, pid = victim

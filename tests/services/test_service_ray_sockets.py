@@ -105,7 +105,7 @@ def _running_worker(db_path: Path, mission_id: int | None = None) -> int | None:
     try:
         with sqlite3.connect(f"file:{db_path}?mode=ro", uri=True, timeout=5) as db:
             row = db.execute(
-                "SELECT d.worker_pid FROM designs d JOIN design_tasks t ON t.design_id = d.id "
+                "SELECT d.worker_pid FROM designs d JOIN design_tasks t ON d.id IN (t.design_id, t.search_design_id) "
                 "WHERE (? IS NULL OR t.mission_id = ?) AND d.status = 'running' "
                 "AND d.worker_pid IS NOT NULL", (mission_id, mission_id)).fetchone()
     except sqlite3.OperationalError:  # not created / migrated yet

@@ -55,3 +55,47 @@ def test_kill_and_restart_resumes_without_recomputing(tmp_path):
         else:
             assert after[i][1] == submissions + 1, "a missing design is resubmitted once"
             assert after[i][0] in ("succeeded", "infeasible")
+
+
+def _stages(db_path) -> dict[int, tuple[str, str, int, str | None]]:
+    with sqlite3.connect(f"file:{db_path}?mode=ro", uri=True, timeout=30) as db:
+        return {i: (stage, s, n, f) for i, stage, s, n, f in db.execute(
+            "SELECT id, stage, status, submissions, finished_at FROM designs")}
+
+
+def test_kill_while_refining_resumes_the_refine_stage_only(tmp_path):
+    """SIGKILL during the monotone-library step: every search and every finished refine row is
+    kept; the unfinished refine rows run again (in dominance order) and the mission succeeds."""
+    db_path = tmp_path / "refine.db"
+    server = Server(db_path, tmp_path / "server.log").start()
+    mission = tiny_mission("refine-restart", homogeneous_counts=[], mass_limits_kg=[300, 500, 1000],
+                           depth_cutoffs_m=[600, 800, 1000], topologies=2, refine_top_k=3)
+    try:
+        with server.client() as c:
+            mission_id = c.post("/v1/missions", json=mission).json()["id"]
+            deadline = time.monotonic() + 400
+            caught = False
+            while time.monotonic() < deadline and not caught:
+                rows = _stages(db_path).values()
+                refine = [r for r in rows if r[0] == "refine"]
+                finished = [r for r in refine if r[1] in ("succeeded", "infeasible")]
+                caught = bool(finished) and len(finished) < len(refine)
+                if not caught:
+                    time.sleep(0.05)
+            assert caught, "the kill must land while some refine rows are finished and others not"
+            server.kill()
+        before = _stages(db_path)
+        assert all(v[1] in ("succeeded", "infeasible") for v in before.values() if v[0] == "search")
+        server.start()
+        with server.client() as c:
+            detail = wait_for(c, mission_id, ("succeeded", "failed", "cancelled"), timeout_s=400)
+            assert detail["state"] == "succeeded", detail.get("reason")
+            assert {d["stage"] for d in detail["progress"]["designs"]} == {"refine"}
+        after = _stages(db_path)
+    finally:
+        server.stop()
+    for i, (stage, status, submissions, finished_at) in before.items():
+        if status in ("succeeded", "infeasible"):
+            assert after[i] == (stage, status, submissions, finished_at), (i, stage)
+        else:
+            assert stage == "refine" and after[i][1] in ("succeeded", "infeasible")
