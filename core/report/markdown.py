@@ -63,7 +63,23 @@ def results_markdown(run: RunData, image_prefix: str = "", command: str | None =
     out += ["", "## Search convergence", "", f"![convergence]({image_prefix}convergence.png)", ""]
     check = run.extras.get("budget_check")
     if check:
-        out += ["## Budget adequacy", "", check["text"], ""]
+        out += ["## Budget adequacy", ""] + budget_markdown(check) + [""]
     out += ["## Ours against the paper", "", "| figure | paper | ours | why they differ |", "|---|---|---|---|"]
     out += [f"| {r.what} | {r.paper} | {r.ours} | {r.note} |" for r in comparison(run)]
     return "\n".join(out) + "\n"
+
+
+def budget_markdown(check: dict) -> list[str]:
+    """The budget check (core/report/budget.py): the per-cell table, the worst cell, the fleet, the verdict."""
+    if "cells" not in check:  # a check made before the per-cell table existed
+        return [check["text"]]
+    k = f"{check['factor']:g}×"
+    out = [f"{len(check['cells'])} of {check['grid_cells']} grid cells re-searched with {k} the topologies "
+           f"({check['topologies']} instead of {check['topologies_default']}), {check['seed_note']}.", "",
+           f"| mass limit (kg) | depth (m) | kind | why | sortie 1× (m²/s) | 1× re-run | sortie {k} (m²/s) | change |",
+           "|---|---|---|---|---|---|---|---|"]
+    for c in check["cells"]:
+        out.append(f"| {c['mass_limit_kg']:.4g} | {c['depth_m']:g} | {'+'.join(c['kinds'])} | {', '.join(c['why'])} | "
+                   f"{_f(c['sortie_1x'], 2)} | {_f(c['sortie_1x_rerun'], 2)} | {_f(c['sortie_more'], 2)} | {c['change']} |")
+    w = check["worst"]
+    return out + ["", f"Worst cell: {w['name']}, {w['change']}. {check['fleet']['text']}", "", check["verdict"]]

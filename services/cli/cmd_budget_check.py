@@ -1,34 +1,59 @@
-"""`auvfleet budget-check MISSION_ID|RUN_DIR -o DIR`: is the default search budget enough?"""
+"""`auvfleet budget-check MISSION_ID|RUN_DIR -o DIR`: is the default search budget enough on every cell?
+
+Re-searches a spread sample of grid cells plus the fleet's at k× the topologies
+(core/report/budget.py, docs/budget_check.md), prints the per-cell table and the
+verdict, and re-writes the report with the check in its extras.
+"""
 from __future__ import annotations
 
 import sys
 
 
 def register(subparsers) -> None:  # noqa: ANN001
+    from core.report.budget import CELLS_MAX, CELLS_MIN, DEFAULT_CELLS, DEFAULT_FACTOR, FACTOR_MAX
+
     p = subparsers.add_parser("budget-check",
-                              help="re-search the fleet's designs with more topologies; re-write the report")
+                              help="re-search a spread of grid cells with more topologies; re-write the report")
     p.add_argument("source", help="a mission id in the database, or a run directory holding run.json")
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="report directory to (re)write")
     p.add_argument("--db", default=None, metavar="PATH", help="SQLite file (default ./auvfleet.db)")
-    p.add_argument("--factor", type=float, default=2.0, help="topology budget multiplier (default 2)")
-    p.add_argument("--workers", type=int, default=2, help="parallel searches (default 2)")
+    # numbers are parsed in run(), so a bad value is one error line (exit 2), not argparse's usage
+    p.add_argument("--factor", default=str(DEFAULT_FACTOR), metavar="K",
+                   help=f"topology budget multiplier, in (1, {FACTOR_MAX:g}] (default {DEFAULT_FACTOR:g})")
+    p.add_argument("--cells", default=str(DEFAULT_CELLS), metavar="N",
+                   help=f"spread cells to sample (the fleet's are added), in [{CELLS_MIN}, {CELLS_MAX}] "
+                        f"(default {DEFAULT_CELLS})")
+    p.add_argument("--seed", default=None, metavar="S",
+                   help="seed of the re-search (default: the mission's, so the k× search begins with the "
+                        "run's topologies); another value gives a fresh stream")
+    p.add_argument("--workers", default="2", metavar="W", help="parallel searches, in [1, 64] (default 2)")
     p.set_defaults(func=run)
+
+
+def _number(option: str, text: str, kind: type, allowed: str) -> int | float:
+    from core.errors import InputError
+
+    try:
+        return kind(text)
+    except (TypeError, ValueError):
+        raise InputError(option, f"must be {allowed}, got {text!r}") from None
 
 
 def run(args) -> int:  # noqa: ANN001
     from dataclasses import replace
 
-    from core.errors import InputError
-    from core.report.budget import budget_check
+    from core.report.budget import CELLS_MAX, CELLS_MIN, FACTOR_MAX, budget_check, check_options
     from core.report.build import write_report
     from services.cli.cmd_report import load_run
 
-    if not 1.0 < args.factor <= 10.0:
-        raise InputError("--factor", f"must be in (1, 10], got {args.factor}")
-    if not 1 <= args.workers <= 64:
-        raise InputError("--workers", f"must be in [1, 64], got {args.workers}")
+    factor = _number("--factor", args.factor, float, f"a number in (1, {FACTOR_MAX:g}]")
+    cells = _number("--cells", args.cells, int, f"an integer in [{CELLS_MIN}, {CELLS_MAX}]")
+    workers = _number("--workers", args.workers, int, "an integer in [1, 64]")
+    seed = None if args.seed is None else _number("--seed", args.seed, int, "an integer in [0, 2^63 - 1]")
+    check_options(factor, cells, workers, seed)  # before loading the run: bad options fail fast
     data = load_run(args.source, args.db)
-    check = budget_check(data, factor=args.factor, workers=args.workers)
+    check = budget_check(data, factor=factor, cells=cells, workers=workers, seed=seed,
+                         progress=lambda s: print(s, file=sys.stderr, flush=True))
     print(check.text())
     write_report(replace(data, extras={**data.extras, "budget_check": check.to_json()}), args.out)
     print(f"report written to {args.out}", file=sys.stderr)

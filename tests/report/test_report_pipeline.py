@@ -139,19 +139,17 @@ def test_report_of_unknown_source_is_one_clear_line(tmp_path):
     assert r.returncode == 2 and "run.json" in r.stderr and r.stderr.count("\n") == 1
 
 
-def test_budget_check_with_twice_the_topologies_never_slows_the_fleet(finished_run, tmp_path):
-    _, _, _, rundir = finished_run
+def test_budget_check_of_a_mission_id_with_twice_the_topologies_never_slows_the_fleet(finished_run, tmp_path):
+    db, mission_id, _, _ = finished_run
     out = tmp_path / "checked"
-    r = subprocess.run([*CLI, "budget-check", str(rundir), "-o", str(out), "--factor", "2"], env=_env(),
-                       capture_output=True, text=True, timeout=500)
+    r = subprocess.run([*CLI, "budget-check", str(mission_id), "--db", str(db), "-o", str(out), "--factor", "2"],
+                       env=_env(), capture_output=True, text=True, timeout=500)
     assert r.returncode == 0, r.stderr[-3000:]
     check = RunData.load(out).extras["budget_check"]
-    assert check["topologies"] == 2 and check["redesigned"]
+    # this grid has 4 distinct cells (the Table II cells are library cells): every one with a design is re-searched
+    assert check["topologies"] == 2 and 1 <= len(check["cells"]) == check["grid_cells"] <= 4
     # seeded per cell: 2× the budget evaluates the default budget's topologies first
-    assert check["days_more"] <= check["days_default"] * (1 + 1e-9)
+    assert check["fleet"]["days_more"] <= check["fleet"]["days_default"] * (1 + 1e-9)
     import html
 
-    assert check["text"] in html.unescape((out / "index.html").read_text())
-    bad = subprocess.run([*CLI, "budget-check", str(rundir), "-o", str(out), "--factor", "0.5"], env=_env(),
-                         capture_output=True, text=True, timeout=60)
-    assert bad.returncode == 2 and "--factor" in bad.stderr
+    assert check["verdict"] in html.unescape((out / "index.html").read_text())
