@@ -60,7 +60,8 @@ class GridCell:
 
     @property
     def best_entry(self) -> DesignEntry:
-        return max(self.entries, key=lambda e: _rate(e.candidate) or -math.inf)
+        """The entry with the best stored sortie rate (entries of one cell normally share one design)."""
+        return max(self.entries, key=lambda e: e.candidate["sortie_rate_m2s"])
 
     @property
     def name(self) -> str:
@@ -134,6 +135,7 @@ class CellChange:
     depth_m: float
     kinds: tuple[str, ...]
     why: tuple[str, ...]
+    vehicle_counts: tuple[int, ...]  # Table II N of a homogeneous cell
     sortie_1x: float  # the run's design (m²/s)
     sortie_1x_rerun: float | None  # the k× search's best after its first 1× topologies
     sortie_more: float | None  # the k× search's best
@@ -151,6 +153,12 @@ class CellChange:
         return f"{self.mass_limit_kg:.4g} kg / {self.depth_m:g} m"
 
     @property
+    def kind(self) -> str:
+        """"library", "homogeneous N=24", "homogeneous+library N=8"."""
+        n = ",".join(str(v) for v in self.vehicle_counts)
+        return "+".join(self.kinds) + (f" N={n}" if n else "")
+
+    @property
     def relative_change(self) -> float | None:
         """(r_k× − r_1×) / r_1× of the sortie rate; None when the k× search found nothing."""
         return None if self.sortie_more is None else (self.sortie_more - self.sortie_1x) / self.sortie_1x
@@ -161,7 +169,7 @@ class CellChange:
         return ch is not None and abs(ch) <= THRESHOLD
 
     def to_json(self) -> dict[str, Any]:
-        return {**asdict(self), "name": self.name, "relative_change": self.relative_change,
+        return {**asdict(self), "name": self.name, "kind": self.kind, "relative_change": self.relative_change,
                 "change": _pct(self.relative_change), "within": self.within}
 
 
@@ -214,7 +222,7 @@ class BudgetCheck:
     def table_rows(self) -> list[list[str]]:
         rows = []
         for c in self.cells:
-            rows.append([f"{c.mass_limit_kg:.4g}", f"{c.depth_m:g}", "+".join(c.kinds), ", ".join(c.why),
+            rows.append([f"{c.mass_limit_kg:.4g}", f"{c.depth_m:g}", c.kind, ", ".join(c.why),
                          f"{c.sortie_1x:.2f}", _num(c.sortie_1x_rerun), _num(c.sortie_more),
                          _pct(c.relative_change)])
         return rows
@@ -334,6 +342,7 @@ def budget_check(run: RunData, *, factor: float = DEFAULT_FACTOR, cells: int = D
             t2 = tuple(_table2_days(cell, c, bins, budget, tc) for c in (c1, better.get(cell.key, c1)))
         changes.append(CellChange(
             mass_limit_kg=cell.mass_limit_kg, depth_m=cell.depth_m, kinds=cell.kinds, why=why,
+            vehicle_counts=tuple(sorted(int(e.vehicle_count) for e in cell.entries if e.kind == "homogeneous")),
             sortie_1x=c1["sortie_rate_m2s"],
             sortie_1x_rerun=r["first"]["candidate"]["sortie_rate_m2s"] if r["first"] else None,
             sortie_more=more["sortie_rate_m2s"] if more else None,

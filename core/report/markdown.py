@@ -79,7 +79,7 @@ def budget_markdown(check: dict) -> list[str]:
            f"| mass limit (kg) | depth (m) | kind | why | sortie 1× (m²/s) | 1× re-run | sortie {k} (m²/s) | change |",
            "|---|---|---|---|---|---|---|---|"]
     for c in check["cells"]:
-        out.append(f"| {c['mass_limit_kg']:.4g} | {c['depth_m']:g} | {'+'.join(c['kinds'])} | {', '.join(c['why'])} | "
+        out.append(f"| {c['mass_limit_kg']:.4g} | {c['depth_m']:g} | {c.get('kind', '+'.join(c['kinds']))} | {', '.join(c['why'])} | "
                    f"{_f(c['sortie_1x'], 2)} | {_f(c['sortie_1x_rerun'], 2)} | {_f(c['sortie_more'], 2)} | {c['change']} |")
     w = check["worst"]
     return out + ["", f"Worst cell: {w['name']}, {w['change']}. {check['fleet']['text']}", "", check["verdict"]]

@@ -10,19 +10,16 @@ import sys
 
 
 def register(subparsers) -> None:  # noqa: ANN001
-    from core.report.budget import CELLS_MAX, CELLS_MIN, DEFAULT_CELLS, DEFAULT_FACTOR, FACTOR_MAX
-
+    # defaults and ranges: core/report/budget.py (not imported here, so `auvfleet` starts fast)
     p = subparsers.add_parser("budget-check",
                               help="re-search a spread of grid cells with more topologies; re-write the report")
     p.add_argument("source", help="a mission id in the database, or a run directory holding run.json")
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="report directory to (re)write")
     p.add_argument("--db", default=None, metavar="PATH", help="SQLite file (default ./auvfleet.db)")
     # numbers are parsed in run(), so a bad value is one error line (exit 2), not argparse's usage
-    p.add_argument("--factor", default=str(DEFAULT_FACTOR), metavar="K",
-                   help=f"topology budget multiplier, in (1, {FACTOR_MAX:g}] (default {DEFAULT_FACTOR:g})")
-    p.add_argument("--cells", default=str(DEFAULT_CELLS), metavar="N",
-                   help=f"spread cells to sample (the fleet's are added), in [{CELLS_MIN}, {CELLS_MAX}] "
-                        f"(default {DEFAULT_CELLS})")
+    p.add_argument("--factor", default=None, metavar="K", help="topology budget multiplier, in (1, 10] (default 5)")
+    p.add_argument("--cells", default=None, metavar="N",
+                   help="spread cells to sample (the fleet's are added), in [8, 64] (default 8)")
     p.add_argument("--seed", default=None, metavar="S",
                    help="seed of the re-search (default: the mission's, so the k× search begins with the "
                         "run's topologies); another value gives a fresh stream")
@@ -42,12 +39,15 @@ def _number(option: str, text: str, kind: type, allowed: str) -> int | float:
 def run(args) -> int:  # noqa: ANN001
     from dataclasses import replace
 
-    from core.report.budget import CELLS_MAX, CELLS_MIN, FACTOR_MAX, budget_check, check_options
+    from core.report.budget import (CELLS_MAX, CELLS_MIN, DEFAULT_CELLS, DEFAULT_FACTOR, FACTOR_MAX, budget_check,
+                                    check_options)
     from core.report.build import write_report
     from services.cli.cmd_report import load_run
 
-    factor = _number("--factor", args.factor, float, f"a number in (1, {FACTOR_MAX:g}]")
-    cells = _number("--cells", args.cells, int, f"an integer in [{CELLS_MIN}, {CELLS_MAX}]")
+    factor = DEFAULT_FACTOR if args.factor is None else _number("--factor", args.factor, float,
+                                                                  f"a number in (1, {FACTOR_MAX:g}]")
+    cells = DEFAULT_CELLS if args.cells is None else _number("--cells", args.cells, int,
+                                                             f"an integer in [{CELLS_MIN}, {CELLS_MAX}]")
     workers = _number("--workers", args.workers, int, "an integer in [1, 64]")
     seed = None if args.seed is None else _number("--seed", args.seed, int, "an integer in [0, 2^63 - 1]")
     check_options(factor, cells, workers, seed)  # before loading the run: bad options fail fast

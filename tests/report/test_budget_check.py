@@ -177,8 +177,12 @@ def test_report_page_and_markdown_show_every_sampled_cell(checked):
         assert float(c["change"].rstrip(" %")) == pytest.approx(100 * c["relative_change"], abs=0.006)
     assert check["verdict"] in html.unescape((out / "index.html").read_text())
     md = (out / "results.md").read_text()
-    assert check["verdict"] in md and md.count("| library |") + md.count("| homogeneous |") + \
-        md.count("| homogeneous+library |") >= len(check["cells"])
+    section = md.split("## Budget adequacy", 1)[1].split("\n## ", 1)[0]
+    md_rows = [ln for ln in section.splitlines() if ln.startswith("| ") and not ln.startswith("| mass")]
+    assert len(md_rows) == len(check["cells"]) and check["verdict"] in section
+    assert all(ln.endswith(f"| {c['change']} |") for ln, c in zip(md_rows, check["cells"]))
+    deepest = next(c for c in check["cells"] if "deepest" in c["why"])
+    assert deepest["kind"] == "homogeneous N=3" and f"| {deepest['kind']} |" in section
     assert len([ln for ln in stdout.splitlines() if "%" in ln and ln[:1].isdigit()]) == len(check["cells"])
 
 
@@ -199,3 +203,15 @@ def test_bad_options_exit_2_with_one_line_naming_the_option(tmp_path, option, va
                        env=_env(), capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and option in r.stderr, r.stderr
     assert "[" in r.stderr or "(" in r.stderr  # the allowed range
+
+
+def test_a_report_with_an_older_check_still_renders_its_text(checked, tmp_path):
+    from dataclasses import replace
+
+    from core.report.build import write_report
+
+    run, _, _, _ = checked
+    old = replace(run, extras={"budget_check": {"text": "Re-searched 2 designs: adequate."}})
+    write_report(old, tmp_path)
+    assert "Re-searched 2 designs: adequate." in (tmp_path / "index.html").read_text()
+    assert "Re-searched 2 designs: adequate." in (tmp_path / "results.md").read_text()
