@@ -237,8 +237,8 @@ class BudgetCheck:
         lines = [f"Budget check: {len(self.cells)} of {self.grid_cells} grid cells re-searched with "
                  f"{self.factor:g}× the topologies ({self.topologies} instead of {self.topologies_default}), "
                  f"{self.seed_note()}; {self.wall_s:.0f} s.",
-                 "  ".join(h.ljust(w) for h, w in zip(head, widths))]
-        lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)) for r in rows]
+                 "  ".join(h.ljust(w) for h, w in zip(head, widths)).rstrip()]
+        lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip() for r in rows]
         w = self.worst
         lines.append(f"Worst cell: {w.name}, {_pct(w.relative_change)}.")
         lines.append(self.fleet_text())
