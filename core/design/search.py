@@ -1,7 +1,10 @@
-"""Random topology search (paper §IV-B, §V-C; docs/model.md §Random search).
+"""Topology search (paper §IV-B, §V-C; docs/model.md §Random search, §Topology search).
 
-Topologies are drawn from the grammar's seeded sampler; each new one (by canonical
-hash) gets its continuous parameters from SLSQP; the best feasible design is kept.
+`search.strategy` picks where topologies come from: "random" (the paper's: every one a
+draw of the grammar's seeded sampler) or "evolve" (`core.design.evolve`: edits of the best
+topologies so far through the grammar's rules, with random draws for exploration). Each
+new one (by canonical hash) gets its continuous parameters from SLSQP; the best feasible
+design is kept.
 A topology whose run the stall rule ended, with a result within POLISH_MARGIN of the
 best so far, is polished (`core.design.continuous.polish`: SLSQP again without the
 stall rule) before the comparison, so the leaders are converged fully, the rest cheaply.
@@ -22,12 +25,13 @@ import numpy as np
 
 from core.catalog import Catalog, load_catalog
 from core.design.continuous import POLISH_MARGIN, ContinuousResult, optimize_topology, polish
+from core.design.evolve import STRATEGIES, proposer, start_theta
 from core.design.lightest import lightest_vehicle
 from core.design.problem import DesignTask, TopologyProblem
 from core.physics import PAPER, Physics
 from core.design.records import TopologyRecord
 from core.errors import AuvfleetError, InfeasibleError, InputError
-from core.grammar import Design, sample_design
+from core.grammar import Design
 
 MAX_DRAWS_PER_TOPOLOGY = 50  # duplicate draws allowed per budgeted topology before giving up
 
@@ -108,9 +112,11 @@ def search(
     catalog: Catalog | None = None,
     physics: Physics | None = None,
     evaluator: str = "native",
+    strategy: str | None = None,
 ) -> Iterator[TopologyRecord]:
     """Yield one record per evaluated topology; stop at the budget, the wall time or `should_stop()`.
-    `evaluator`: "native" (default) or "torch" (the reference model; core.design.problem.DesignTask)."""
+    `evaluator`: "native" (default) or "torch" (the reference model; core.design.problem.DesignTask).
+    `strategy`: "random" or "evolve" (default: the mission's `search.strategy`, else "random")."""
     mass_limit_kg = _positive("mass_limit_kg", mass_limit_kg, 1e6)
     depth_m = _positive("depth_m", depth_m, 11000.0)
     budget_cfg = getattr(mission, "search", None)
@@ -122,13 +128,17 @@ def search(
         wall_time_s = getattr(budget_cfg, "wall_time_s", None)
     if wall_time_s is not None:
         wall_time_s = _positive("wall_time_s", wall_time_s)
+    if strategy is None:
+        strategy = getattr(budget_cfg, "strategy", "random")
+    if strategy not in STRATEGIES:
+        raise InputError("search.strategy", f"must be one of {' | '.join(STRATEGIES)}, got {strategy!r}")
     cat = catalog if catalog is not None else load_catalog()
     task = DesignTask.from_mission(mission, mass_limit_kg, depth_m, catalog=cat, physics=physics, evaluator=evaluator)
-    return _search(task, budget, base_seed, max_iter, wall_time_s, should_stop)
+    return _search(task, budget, base_seed, max_iter, wall_time_s, should_stop, strategy)
 
 
 def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_time_s: float | None,
-            should_stop: Callable[[], bool] | None) -> Iterator[TopologyRecord]:
+            should_stop: Callable[[], bool] | None, strategy: str = "random") -> Iterator[TopologyRecord]:
     t_start = time.perf_counter()
     reason = impossible_reason(task.mass_limit_kg, task.depth_m, task.catalog, task.constants.rho, task.physics)
     if reason is not None:
@@ -136,6 +146,7 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
                              reason=reason, wall_s=time.perf_counter() - t_start)
         return
     rng = np.random.default_rng(search_seed(base_seed, task.mass_limit_kg, task.depth_m))
+    source = proposer(strategy, rng, task.catalog, budget)
     seen: set[str] = set()
     best_obj, best_rate, best_sortie = math.inf, None, None
     index = draws = 0
@@ -153,7 +164,8 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
         if stop_now():
             return
         draws += 1
-        design = sample_design(rng, catalog=task.catalog)
+        proposal = source.propose(index)
+        design = proposal.design
         h = design.topology_hash()
         if h in seen:
             continue
@@ -162,8 +174,9 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
         common = dict(index=index, budget=budget, topology_hash=h, explanation=design.explain())
         try:
             prob = TopologyProblem(design, task)
+            theta0, _ = start_theta(prob, task, proposal)
             res = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now, problem=prob,
-                                    max_time_s=time_left())
+                                    max_time_s=time_left(), theta0=theta0)
             leading = res.objective is not None and res.objective < best_obj + POLISH_MARGIN * abs(best_obj)
             if res.feasible and leading and res.stalled:
                 res = polish(design, task, res, max_iter=max_iter, should_stop=stop_now, problem=prob,
@@ -174,6 +187,7 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
                                  best_sortie_rate_m2s=best_sortie)
             index += 1
             continue
+        source.observe(proposal, index, res.feasible, res.objective, res.theta)
         new_best = res.feasible and res.objective is not None and res.objective < best_obj
         design_out = None
         if new_best:

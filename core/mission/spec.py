@@ -207,7 +207,7 @@ def _subject(what: str) -> str:
 
 
 class SearchBudget(BaseModel):
-    """Budget of the random topology search (one per library design)."""
+    """Budget and strategy of the topology search (one per library design)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -216,6 +216,10 @@ class SearchBudget(BaseModel):
     slsqp_max_iter: _whole(SLSQP_ITER) = Field(description=f"SLSQP iterations per topology, in {SLSQP_ITER}")
     wall_time_s: _real(WALL_TIME) | None = Field(
         default=None, description=f"optional wall-clock budget per design, in {WALL_TIME}")
+    # Where topologies come from (core.design.evolve, docs/model.md §Topology search):
+    # random draws (the paper's) or edits of the best so far through the grammar's rules.
+    strategy: Literal["random", "evolve"] = Field(
+        default="random", description="topology search strategy: random | evolve")
 
 
 class BinDemand(BaseModel):
