@@ -1,4 +1,4 @@
-"""The evolutionary topology search, `search.strategy: evolve` (docs/model.md §Topology search).
+"""The evolutionary topology search, `search.strategy: evolve` (docs/model.md §Random search).
 
 A steady-state evolutionary search over the grammar: the first topologies are random
 draws (`sample_design`, as in the random search); after that each new topology is, with
@@ -10,11 +10,13 @@ SECOND_EDIT; otherwise a random draw. Duplicates (same canonical hash) are skipp
 search loop and cost no SLSQP run, as in the random search, so the budget is the same:
 `search.topologies` distinct topologies optimised.
 
-A child's SLSQP starts from `initial_theta` (the random search's start), with the
+A child's SLSQP runs twice, and the better result is kept (`start_thetas`, CHILD_STARTS =
+"both"): from `initial_theta` (the random search's start) and from that start with the
 parameters it shares with its parent (same origin node; interface radii by position; the
-speeds) overwritten by the parent's optimised values where that start is better
-(`start_theta`). Everything draws from the search's one seeded generator: the same
-mission and seed give the same topologies in the same order.
+speeds) set to the parent's optimised values. It is still one topology of the budget;
+the records' iteration counts and wall times include both runs. Everything draws from the
+search's one seeded generator: the same mission and seed give the same topologies in the
+same order.
 """
 from __future__ import annotations
 
@@ -30,14 +32,18 @@ from core.design.problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
 from core.design.slsqp import violation
 from core.grammar import Design, sample_design
 from core.grammar.edits import Realised, edit
+from core.mission.spec import STRATEGIES  # the values `search.strategy` allows
 
-STRATEGIES = ("random", "evolve")
 
 INITIAL_FRACTION = 0.25  # share of the budget drawn at random before any edit (at least MIN_INITIAL)
 MIN_INITIAL = 2
 EXPLORE = 0.2  # after that, the chance that a topology is still a random draw
 ELITE = 4  # parents come from the best ELITE feasible topologies so far
 SECOND_EDIT = 0.25  # the chance that a child gets a second edit
+# A child's SLSQP starts: "initial" (initial_theta only), "inherited" (initial_theta with the
+# parent's shared parameters), "better" (whichever of the two starts scores better),
+# "both" (SLSQP from each, the better result kept).
+CHILD_STARTS = "both"
 
 
 @dataclass(frozen=True)
@@ -143,14 +149,16 @@ def inherited_theta(names: list[str], parent_theta: dict[str, float], origin: di
     return out
 
 
-def start_theta(prob: TopologyProblem, task: DesignTask, proposal: Proposal) -> tuple[dict[str, float], str]:
-    """SLSQP's start for a proposal: `initial_theta`, or for a child that start with the
-    parameters shared with the parent taken from the parent, whichever is better: feasible
-    (within the tolerances) before infeasible, then the smaller violation, then the larger
-    objective. Returns the start and which it is ("initial" or "inherited")."""
+def start_thetas(prob: TopologyProblem, task: DesignTask, proposal: Proposal,
+                 mode: str | None = None) -> list[dict[str, float]]:
+    """SLSQP's start(s) for a proposal: `initial_theta`, and for a child that start with the
+    parameters it shares with its parent taken from the parent ("inherited"), per `mode`
+    (default CHILD_STARTS). "better" keeps the start that is feasible (within the
+    tolerances) before one that is not, then the smaller violation, then the larger objective."""
+    mode = CHILD_STARTS if mode is None else mode
     cold = initial_theta(prob, power=task.physics.propulsion.power)
-    if proposal.parent_theta is None:
-        return cold, "initial"
+    if proposal.parent_theta is None or mode == "initial":
+        return [cold]
     lo = dict(zip(prob.names, prob.lower))
     hi = dict(zip(prob.names, prob.upper))
     warm = dict(cold)
@@ -168,4 +176,10 @@ def start_theta(prob: TopologyProblem, task: DesignTask, proposal: Proposal) -> 
             return math.inf, math.inf
         return viol, f
 
-    return (warm, "inherited") if score(warm) < score(cold) else (cold, "initial")
+    if mode == "inherited":
+        return [warm]
+    if mode == "both":
+        return [cold, warm]
+    if mode == "better":
+        return [warm] if score(warm) < score(cold) else [cold]
+    raise ValueError(f"unknown start mode {mode!r}; allowed: initial | inherited | better | both")

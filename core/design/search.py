@@ -1,4 +1,4 @@
-"""Topology search (paper §IV-B, §V-C; docs/model.md §Random search, §Topology search).
+"""Topology search (paper §IV-B, §V-C; docs/model.md §Random search).
 
 `search.strategy` picks where topologies come from: "random" (the paper's: every one a
 draw of the grammar's seeded sampler) or "evolve" (`core.design.evolve`: edits of the best
@@ -19,13 +19,14 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from typing import Any, Callable, Iterator
 
 import numpy as np
 
 from core.catalog import Catalog, load_catalog
 from core.design.continuous import POLISH_MARGIN, ContinuousResult, optimize_topology, polish
-from core.design.evolve import STRATEGIES, proposer, start_theta
+from core.design.evolve import STRATEGIES, proposer, start_thetas
 from core.design.lightest import lightest_vehicle
 from core.design.problem import DesignTask, TopologyProblem
 from core.physics import PAPER, Physics
@@ -174,9 +175,13 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
         common = dict(index=index, budget=budget, topology_hash=h, explanation=design.explain())
         try:
             prob = TopologyProblem(design, task)
-            theta0, _ = start_theta(prob, task, proposal)
-            res = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now, problem=prob,
-                                    max_time_s=time_left(), theta0=theta0)
+            res = None
+            for theta0 in start_thetas(prob, task, proposal):  # one start; a child may get two
+                run = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now, problem=prob,
+                                        max_time_s=time_left(), theta0=theta0)
+                res = run if res is None else _keep_better(res, run)
+                if res.reason == "cancelled":
+                    break
             leading = res.objective is not None and res.objective < best_obj + POLISH_MARGIN * abs(best_obj)
             if res.feasible and leading and res.stalled:
                 res = polish(design, task, res, max_iter=max_iter, should_stop=stop_now, problem=prob,
@@ -207,6 +212,16 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
         index += 1
         if res.reason == "cancelled":
             return
+
+
+def _keep_better(a: ContinuousResult, b: ContinuousResult) -> ContinuousResult:
+    """The better of two SLSQP runs on one topology (feasible first, then the objective),
+    with the counts and times of both."""
+    b_wins = b.feasible and b.objective is not None and (
+        not a.feasible or a.objective is None or b.objective < a.objective)
+    best = b if b_wins else a
+    return replace(best, iterations=a.iterations + b.iterations, evaluations=a.evaluations + b.evaluations,
+                   wall_s=a.wall_s + b.wall_s, eval_s=a.eval_s + b.eval_s)
 
 
 def best_design(mission: Any, mass_limit_kg: float, depth_m: float, **kwargs: Any) -> dict:

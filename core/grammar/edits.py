@@ -1,4 +1,4 @@
-"""Edits of a complete design through the grammar's rules (docs/model.md §Topology search).
+"""Edits of a complete design through the grammar's rules (docs/model.md §Random search).
 
 A design is read as a `Layout`: the hull segments nose to tail, each with its contents
 (batteries, the bay, extra thrusters: single or a mirrored pair, of a catalog model), and

@@ -206,6 +206,15 @@ def _subject(what: str) -> str:
     return f"{what} " if what else ""
 
 
+STRATEGIES = ("random", "evolve")  # core.design.evolve.STRATEGIES
+
+
+def _strategy(value: Any) -> Any:
+    if not isinstance(value, str) or value not in STRATEGIES:
+        raise ValueError(f"the topology search strategy must be one of {' | '.join(STRATEGIES)}, got {_show(value)}")
+    return value
+
+
 class SearchBudget(BaseModel):
     """Budget and strategy of the topology search (one per library design)."""
 
@@ -216,10 +225,10 @@ class SearchBudget(BaseModel):
     slsqp_max_iter: _whole(SLSQP_ITER) = Field(description=f"SLSQP iterations per topology, in {SLSQP_ITER}")
     wall_time_s: _real(WALL_TIME) | None = Field(
         default=None, description=f"optional wall-clock budget per design, in {WALL_TIME}")
-    # Where topologies come from (core.design.evolve, docs/model.md §Topology search):
+    # Where topologies come from (core.design.evolve, docs/model.md §Random search):
     # random draws (the paper's) or edits of the best so far through the grammar's rules.
-    strategy: Literal["random", "evolve"] = Field(
-        default="random", description="topology search strategy: random | evolve")
+    strategy: Annotated[Literal["random", "evolve"], BeforeValidator(_strategy)] = Field(
+        default="random", description=f"topology search strategy: {' | '.join(STRATEGIES)}")
 
 
 class BinDemand(BaseModel):
