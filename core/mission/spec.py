@@ -207,8 +207,17 @@ def _subject(what: str) -> str:
     return f"{what} " if what else ""
 
 
+STRATEGIES = ("random", "evolve")  # core.design.evolve.STRATEGIES
+
+
+def _strategy(value: Any) -> Any:
+    if not isinstance(value, str) or value not in STRATEGIES:
+        raise ValueError(f"the topology search strategy must be one of {' | '.join(STRATEGIES)}, got {_show(value)}")
+    return value
+
+
 class SearchBudget(BaseModel):
-    """Budget of the random topology search (one per library design)."""
+    """Budget and strategy of the topology search (one per library design)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -220,6 +229,10 @@ class SearchBudget(BaseModel):
     refine_top_k: _whole(REFINE_TOP_K) = Field(
         default=3, description=f"monotone library: each cell re-optimises the best K topologies of every cell "
                                f"it dominates (0 = off), K in {REFINE_TOP_K}")
+    # Where topologies come from (core.design.evolve, docs/model.md §Random search):
+    # random draws (the paper's) or edits of the best so far through the grammar's rules.
+    strategy: Annotated[Literal["random", "evolve"], BeforeValidator(_strategy)] = Field(
+        default="random", description=f"topology search strategy: {' | '.join(STRATEGIES)}")
 
 
 class BinDemand(BaseModel):
