@@ -32,6 +32,7 @@ from core.design.problem import DesignTask, TopologyProblem
 from core.physics import PAPER, Physics
 from core.design.records import TopologyRecord
 from core.errors import AuvfleetError, InfeasibleError, InputError
+from core.mission.spec import DEFAULT_STRATEGY
 from core.grammar import Design
 
 MAX_DRAWS_PER_TOPOLOGY = 50  # duplicate draws allowed per budgeted topology before giving up
@@ -117,7 +118,7 @@ def search(
 ) -> Iterator[TopologyRecord]:
     """Yield one record per evaluated topology; stop at the budget, the wall time or `should_stop()`.
     `evaluator`: "native" (default) or "torch" (the reference model; core.design.problem.DesignTask).
-    `strategy`: "random" or "evolve" (default: the mission's `search.strategy`, else "random")."""
+    `strategy`: "random" or "evolve" (default: the mission's `search.strategy`, else DEFAULT_STRATEGY)."""
     mass_limit_kg = _positive("mass_limit_kg", mass_limit_kg, 1e6)
     depth_m = _positive("depth_m", depth_m, 11000.0)
     budget_cfg = getattr(mission, "search", None)
@@ -130,7 +131,7 @@ def search(
     if wall_time_s is not None:
         wall_time_s = _positive("wall_time_s", wall_time_s)
     if strategy is None:
-        strategy = getattr(budget_cfg, "strategy", "random")
+        strategy = getattr(budget_cfg, "strategy", DEFAULT_STRATEGY)
     if strategy not in STRATEGIES:
         raise InputError("search.strategy", f"must be one of {' | '.join(STRATEGIES)}, got {strategy!r}")
     cat = catalog if catalog is not None else load_catalog()

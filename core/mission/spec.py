@@ -208,6 +208,7 @@ def _subject(what: str) -> str:
 
 
 STRATEGIES = ("random", "evolve")  # core.design.evolve.STRATEGIES
+DEFAULT_STRATEGY = "evolve"  # it beat random at equal budget on the paper mission (docs/search_strategy.md)
 
 
 def _strategy(value: Any) -> Any:
@@ -232,7 +233,7 @@ class SearchBudget(BaseModel):
     # Where topologies come from (core.design.evolve, docs/model.md §Random search):
     # random draws (the paper's) or edits of the best so far through the grammar's rules.
     strategy: Annotated[Literal["random", "evolve"], BeforeValidator(_strategy)] = Field(
-        default="random", description=f"topology search strategy: {' | '.join(STRATEGIES)}")
+        default=DEFAULT_STRATEGY, description=f"topology search strategy: {' | '.join(STRATEGIES)}")
 
 
 class BinDemand(BaseModel):
