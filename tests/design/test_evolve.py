@@ -166,11 +166,12 @@ def test_evolve_is_reproducible_from_the_seed(mission):
 
 
 def test_the_mission_selects_the_strategy(mission):
-    evolve = mission.model_copy(update={"search": mission.search.model_copy(update={"strategy": "evolve"})})
-    assert mission.search.strategy == "random"  # the default
-    by_mission = list(search(evolve, 500, 600, **SMALL))
-    by_argument = list(search(mission, 500, 600, strategy="evolve", **SMALL))
+    assert mission.search.strategy == "evolve"  # the default (it won the comparison, docs/search_strategy.md)
+    random = mission.model_copy(update={"search": mission.search.model_copy(update={"strategy": "random"})})
+    by_mission = list(search(random, 500, 600, **SMALL))
+    by_argument = list(search(mission, 500, 600, strategy="random", **SMALL))
     assert _trace(by_mission) == _trace(by_argument)
+    assert _trace(list(search(mission, 500, 600, **SMALL))) == _trace(list(search(mission, 500, 600, strategy="evolve", **SMALL)))
     with pytest.raises(InputError, match="search.strategy"):
         search(mission, 500, 600, strategy="greedy")
 
@@ -192,7 +193,7 @@ def test_the_strategy_is_part_of_the_design_cache_key(mission):
     from services.design_key import design_inputs, design_key
 
     spec = mission.model_dump(mode="json")
-    other = {**spec, "search": {**spec["search"], "strategy": "evolve"}}
+    other = {**spec, "search": {**spec["search"], "strategy": "random"}}
     assert design_key(design_inputs(spec, 500, 600)) != design_key(design_inputs(other, 500, 600))
 
 
