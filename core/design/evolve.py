@@ -43,7 +43,7 @@ SECOND_EDIT = 0.25  # the chance that a child gets a second edit
 # A child's SLSQP starts: "initial" (initial_theta only), "inherited" (initial_theta with the
 # parent's shared parameters), "better" (whichever of the two starts scores better),
 # "both" (SLSQP from each, the better result kept).
-CHILD_STARTS = "both"
+CHILD_STARTS = "initial"  # one SLSQP run per topology, as random: equal budget (docs/search_strategy.md)
 
 
 @dataclass(frozen=True)
