@@ -181,7 +181,7 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
                 run = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now, problem=prob,
                                         max_time_s=time_left(), theta0=theta0)
                 res = run if res is None else _keep_better(res, run)
-                if res.reason == "cancelled":
+                if run.reason == "cancelled":
                     break
             leading = res.objective is not None and res.objective < best_obj + POLISH_MARGIN * abs(best_obj)
             if res.feasible and leading and res.stalled:
