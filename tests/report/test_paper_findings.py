@@ -16,15 +16,11 @@ from core.report.data import RunData
 ROOT = Path(__file__).resolve().parents[2]
 MISSIONS = {"paper": ROOT / "examples" / "paper_mission.yaml",
             "engineering": ROOT / "examples" / "paper_mission_engineering.yaml"}
-# The cells of the committed runs that break monotonicity in mass (rate below the next
-# lighter cell's at the same depth), named so that any new one fails: a random search per
-# cell does not guarantee monotonicity (the paper preset's 1500 kg cells fall 5-13 % below
-# the 1000 kg ones, the engineering 2000 kg / 1000 m cell 1 % below 1500 kg); the
-# library-search issue (13) makes it hold by construction.
-ALLOWED_EXCEPTIONS: dict[str, list[tuple[float, float]]] = {
-    "paper": [(2000.0, 400.0), (1500.0, 600.0), (1500.0, 800.0), (1500.0, 1000.0)],
-    "engineering": [(2000.0, 1000.0)],
-}
+# The library is monotone by construction (core/design/dominance.py): no cell may fall more
+# than this below a cell it dominates (more mass allowed, shallower).
+DOMINANCE_RTOL = 0.005
+# Table II is smooth: no N's mission time more than this above both its neighbours'.
+TABLE_II_BUMP = 0.05
 
 
 @pytest.fixture(scope="module", params=sorted(MISSIONS))
@@ -55,14 +51,22 @@ def _rate(d) -> float:  # noqa: ANN001
     return d.candidate["sortie_rate_m2s"]
 
 
-def test_survey_rate_is_non_decreasing_in_mass_at_fixed_depth(run, preset):
-    exceptions = []
-    for depth in sorted({d.depth_m for d in run.library}):
-        row = sorted((d for d in run.library if d.depth_m == depth), key=lambda d: d.mass_limit_kg)
-        for a, b in zip(row, row[1:]):
-            if _rate(b) < _rate(a) * (1 - 1e-3):
-                exceptions.append((b.mass_limit_kg, depth))
-    assert exceptions == ALLOWED_EXCEPTIONS[preset], f"exceptions {exceptions}, named {ALLOWED_EXCEPTIONS[preset]}"
+def test_no_cell_is_below_a_cell_it_dominates(run):
+    """Every pair of cells of the run (library and homogeneous-baseline cells alike)."""
+    from core.design.dominance import Cell, violations
+
+    rates = {Cell(d.mass_limit_kg, d.depth_m): (d.candidate or {}).get("sortie_rate_m2s") for d in run.designs}
+    assert len(rates) >= 24
+    bad = violations(rates, DOMINANCE_RTOL)
+    assert bad == [], [(a.label(), b.label(), f"{100 * s:.2f} %") for a, b, s in bad]
+
+
+def test_table_ii_is_smooth(run):
+    rows = sorted((r for r in run.homogeneous if r.get("mission_time_days") is not None), key=lambda r: r["n"])
+    days = [r["mission_time_days"] for r in rows]
+    bumps = [rows[i]["n"] for i in range(1, len(rows) - 1)
+             if days[i] > (1 + TABLE_II_BUMP) * max(days[i - 1], days[i + 1])]
+    assert bumps == [], f"Table II jumps up at N = {bumps}"
 
 
 def test_table_ii_minimum_is_interior(run):
