@@ -122,6 +122,9 @@ def compare_markdown(runs: dict[str, RunData], figures: dict[str, str], ablation
            "Regenerate (each run writes its report directory; then this page):", "", "```",
            "auvfleet run examples/paper_mission.yaml --db paper.db --report docs/results/paper",
            "auvfleet run examples/paper_mission_engineering.yaml --db eng.db --report docs/results/engineering",
+           "auvfleet budget-check docs/results/paper -o docs/results/paper      # the all-cell budget check, "
+           "docs/budget_check.md",
+           "auvfleet budget-check docs/results/engineering -o docs/results/engineering",
            "auvfleet ablation examples/paper_mission.yaml --topologies 8 -o docs/results/ablation.json "
            "--md docs/results/ablation.md",
            "auvfleet compare paper=docs/results/paper engineering=docs/results/engineering "
