@@ -20,10 +20,11 @@ small queue); the rest wait as `pending` rows and are submitted as running ones
 finish, oldest mission first. A pool of at most that many threads reads the streams.
 
 `refining` (the monotone library, core.design.dominance; `search.refine_top_k` > 0): every
-cell's search is finished; each cell's refine-stage design row (its own cache key: the
+cell's search is finished. Each cell's refine-stage design row (its own cache key: the
 cell's search key, K and the search keys of the cells it dominates) is submitted as a
-Ray task once its search and the refine rows of every cell it dominates are finished
-(dominance order), with their designs as warm starts and floors. A task's `design` is
+Ray task as soon as its search and the refine rows of every cell it dominates are
+finished (dominance order; it may start while other cells still search), with their
+designs as warm starts and floors. A task's `design` is
 its refine row, `search_design` the search.
 
 `solving_fleet`: every design is succeeded, infeasible or failed. The fleet

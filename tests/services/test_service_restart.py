@@ -64,8 +64,9 @@ def _stages(db_path) -> dict[int, tuple[str, str, int, str | None]]:
 
 
 def test_kill_while_refining_resumes_the_refine_stage_only(tmp_path):
-    """SIGKILL during the monotone-library step: every search and every finished refine row is
-    kept; the unfinished refine rows run again (in dominance order) and the mission succeeds."""
+    """SIGKILL during the monotone-library step: every finished row (search or refine) is kept
+    as it is; the unfinished ones run again (refine rows in dominance order) and the mission
+    succeeds."""
     db_path = tmp_path / "refine.db"
     server = Server(db_path, tmp_path / "server.log").start()
     mission = tiny_mission("refine-restart", homogeneous_counts=[], mass_limits_kg=[300, 500, 1000],
@@ -84,8 +85,7 @@ def test_kill_while_refining_resumes_the_refine_stage_only(tmp_path):
                     time.sleep(0.05)
             assert caught, "the kill must land while some refine rows are finished and others not"
             server.kill()
-        before = _stages(db_path)
-        assert all(v[1] in ("succeeded", "infeasible") for v in before.values() if v[0] == "search")
+        before = _stages(db_path)  # (a cell's refine may start before other cells' searches end)
         server.start()
         with server.client() as c:
             detail = wait_for(c, mission_id, ("succeeded", "failed", "cancelled"), timeout_s=400)
@@ -98,4 +98,5 @@ def test_kill_while_refining_resumes_the_refine_stage_only(tmp_path):
         if status in ("succeeded", "infeasible"):
             assert after[i] == (stage, status, submissions, finished_at), (i, stage)
         else:
-            assert stage == "refine" and after[i][1] in ("succeeded", "infeasible")
+            assert after[i][1] in ("succeeded", "infeasible"), (i, stage)
+    assert any(v[0] == "refine" and v[1] not in ("succeeded", "infeasible") for v in before.values())
