@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+from _one_core import pin_to_one_core  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
@@ -184,10 +185,7 @@ def main() -> None:
     ap.add_argument("--quality", action="store_true", help="compare with runs without the stall rule")
     args = ap.parse_args()
     torch.set_num_threads(1)
-    try:
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
-    except (AttributeError, OSError):
-        pass
+    pin_to_one_core()
     cat = load_catalog()
     paths = ("native", "torch") if args.evaluator == "both" else (args.evaluator,)
     tasks = {p: DesignTask(args.mass, args.depth, catalog=cat, physics=physics_preset(args.physics), evaluator=p)

@@ -38,6 +38,7 @@ from typing import Callable
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+from _one_core import pin_to_one_core  # noqa: E402
 import nlopt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -238,10 +239,7 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=40, help="variables")
     ap.add_argument("--runs", type=int, default=200)
     args = ap.parse_args()
-    try:
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
-    except (AttributeError, OSError):
-        pass
+    pin_to_one_core()
     prob = Quadratic(args.n)
     log: list = []
     x_bare = bare(prob, prob.evaluate, log)

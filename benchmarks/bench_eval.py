@@ -23,6 +23,7 @@ from typing import Callable
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+from _one_core import pin_to_one_core  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
@@ -80,10 +81,7 @@ def main() -> None:
     ap.add_argument("--depth", type=float, default=600.0)
     args = ap.parse_args()
     torch.set_num_threads(1)
-    try:
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
-    except (AttributeError, OSError):
-        pass
+    pin_to_one_core()
     cat = load_catalog()
     print(f"{'physics':>11} {'seed':>4} {'tri':>4} {'n':>3} {'rows':>4} | "
           f"{'native jac ms':>13} {'torch jac ms':>12} {'ratio':>6} | "

@@ -27,10 +27,10 @@ MAX_PARAMETERS = 128  # the extension's largest dual-number capacity
 SOFTPLUS_BETA, SOFTPLUS_THRESHOLD = 1e4, 20.0  # core.geometry.vehicle's cap-radius softplus
 
 
-def native_spec(prob: TopologyProblem) -> dict[str, Any]:
-    """The `_native.DesignEvaluator` spec of a `TopologyProblem` (see design_bindings.cpp)."""
-    from core.design import problem as P  # the problem's constants (problem.py imports this module)
-
+def native_spec(prob: TopologyProblem, objective: dict[str, float]) -> dict[str, Any]:
+    """The `_native.DesignEvaluator` spec of a `TopologyProblem` (see design_bindings.cpp);
+    `objective`: eq. (14)'s constants and the rows' scales (lambda, tau_s, objective_scale,
+    bg_min_fraction: core.design.problem's)."""
     task, cat, topo, idx = prob.task, prob.catalog, prob.topology, prob.index
     phys, c = task.physics, task.constants
     kinds = [s.kind for s in topo.segments]
@@ -113,16 +113,16 @@ def native_spec(prob: TopologyProblem) -> dict[str, Any]:
         "v_idx": np.array([idx["op.v_transit"], idx["op.v_survey"]]),
         "eq_transit": np.array(prob.equations, dtype=np.int64),
         "eq_survey": np.array(prob.survey_equations, dtype=np.int64),
-        "lambda": P.LAMBDA, "tau_s": P.TAU_S, "objective_scale": P.OBJECTIVE_SCALE,
-        "bg_min_fraction": P.BG_MIN_FRACTION, "wh_to_j": WH_TO_J, "n_fit": n_fit,
+        **{k: float(objective[k]) for k in ("lambda", "tau_s", "objective_scale", "bg_min_fraction")},
+        "wh_to_j": WH_TO_J, "n_fit": n_fit,
     }
 
 
-def native_evaluator(prob: TopologyProblem) -> Any:
+def native_evaluator(prob: TopologyProblem, objective: dict[str, float]) -> Any:
     """The extension's evaluator for `prob`, or None where it does not apply (θ too long)."""
     if len(prob.names) > MAX_PARAMETERS:
         return None
-    return _native.DesignEvaluator(native_spec(prob))
+    return _native.DesignEvaluator(native_spec(prob, objective))
 
 
 __all__ = ["native_spec", "native_evaluator", "MAX_PARAMETERS"]

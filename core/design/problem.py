@@ -56,6 +56,9 @@ FIT_TOL = 1e-6  # m
 SURVEY_TOL = 0.0  # h
 BG_MIN_FRACTION = 0.005  # BG ≥ 0.5 % of the maximum diameter
 EVALUATORS = ("native", "torch")
+# what the native evaluation needs of the constants above (core.design.native)
+NATIVE_OBJECTIVE = {"lambda": LAMBDA, "tau_s": TAU_S, "objective_scale": OBJECTIVE_SCALE,
+                    "bg_min_fraction": BG_MIN_FRACTION}
 
 # The optimiser's mass properties: closed-form frusta, equal to the mesh reference to
 # roundoff (tests/geometry/test_frusta.py); metrics and rigid bodies use the mesh.
@@ -193,7 +196,7 @@ class TopologyProblem:
         self.eq_tol = np.full(self.n_eq, TRIM_TOL)
         self.ineq_tol = np.array([SURVEY_TOL, MASS_TOL, FIT_TOL] + [FIT_TOL] * len(self.fit_names))
         # the C++ evaluation of the same rows (core.design.native), built once per topology
-        self.native = native_evaluator(self) if task.evaluator == "native" else None
+        self.native = native_evaluator(self, NATIVE_OBJECTIVE) if task.evaluator == "native" else None
 
     # ---- parameters ----------------------------------------------------------
     def default_theta(self) -> dict[str, float]:

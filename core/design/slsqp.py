@@ -200,25 +200,19 @@ class _Run:
 
     def equalities(self, result: np.ndarray, x: np.ndarray, grad: np.ndarray) -> None:
         ev = self.at(x, grad.size > 0)
-        if ev is None:
-            result[:] = 0.0
-            if grad.size:
-                grad[:] = 0.0
-            return
-        result[:] = ev.eq
-        if grad.size:
-            grad[:] = ev.deq
+        _fill(result, grad, None if ev is None else ev.eq, None if ev is None else ev.deq)
 
     def inequalities(self, result: np.ndarray, x: np.ndarray, grad: np.ndarray) -> None:
         ev = self.at(x, grad.size > 0)
-        if ev is None:
-            result[:] = 0.0
-            if grad.size:
-                grad[:] = 0.0
-            return
-        result[:] = ev.ineq
-        if grad.size:
-            grad[:] = ev.dineq
+        _fill(result, grad, None if ev is None else ev.ineq, None if ev is None else ev.dineq)
+
+
+def _fill(result: np.ndarray, grad: np.ndarray, values: np.ndarray | None, jacobian: np.ndarray | None) -> None:
+    """A vector constraint's values (and Jacobian, if NLopt asks) into NLopt's arrays; zeros
+    once the run is being stopped (no Evaluation)."""
+    result[:] = 0.0 if values is None else values
+    if grad.size:
+        grad[:] = 0.0 if jacobian is None else jacobian
 
 
 def minimize(

@@ -10,7 +10,7 @@ import pytest
 
 from core.design.continuous import optimize_topology
 from core.design.native import native_spec
-from core.design.problem import DesignTask, TopologyProblem
+from core.design.problem import NATIVE_OBJECTIVE, DesignTask, TopologyProblem
 from core.errors import InputError
 from core.grammar import sample_design
 from core.physics import ENGINEERING, PAPER
@@ -136,7 +136,7 @@ def test_bad_points_name_the_theta_entry(catalog):
 
 def test_a_bad_spec_names_its_key(catalog):
     prob = TopologyProblem(sample_design(0, catalog), DesignTask(500.0, 600.0, catalog=catalog))
-    spec = native_spec(prob)
+    spec = native_spec(prob, NATIVE_OBJECTIVE)
     _native.DesignEvaluator(spec)  # the real spec is accepted
     for key, value in (("faces", None), ("n_fit", spec["n_fit"] + 1), ("kind", np.array([0, 2]))):
         broken = dict(spec)

@@ -383,7 +383,7 @@ VehicleS<S> vehicle(const DesignModel& M, const S* th) {
 
 // Scratch buffers of one evaluator (the kernels' outputs), reused across calls.
 struct Scratch {
-  std::vector<double> verts, jv_curves, jv_resist;
+  std::vector<double> verts, jv_curves, jv_resist, abcd;
 };
 
 inline void vertex_values(const DesignModel& M, const double* xf, const double* L, const double* rf,
@@ -399,19 +399,23 @@ inline void vertex_values(const DesignModel& M, const double* xf, const double* 
 
 // One kernel output (value w, vertex Jacobian row jv [3V], CG Jacobian row jcg [3]) as a dual
 // (see the file header for A_e, B_e, C_e, D_e).
+// `abcd` is scratch of 4 S doubles (A_e, B_e, C_e, D_e per element), overwritten.
 template <int N>
-Dual<N> contract(const DesignModel& M, double w, const double* jv, const double* jcg, const VehicleS<Dual<N>>& v) {
-  std::vector<double> A(M.S, 0.0), B(M.S, 0.0), C(M.S, 0.0), D(M.S, 0.0);
+Dual<N> contract(const DesignModel& M, double w, const double* jv, const double* jcg, const VehicleS<Dual<N>>& v,
+                 std::vector<double>& abcd) {
+  abcd.assign(4 * M.S, 0.0);
   for (int64_t q = 0; q < M.V; ++q) {
     const int e = M.vert_el[q];
     const double u = M.local[3 * q], eta = M.local[3 * q + 1], zeta = M.local[3 * q + 2];
     const double jx = jv[3 * q], jr = eta * jv[3 * q + 1] + zeta * jv[3 * q + 2];
-    A[e] += jx, B[e] -= u * jx, C[e] += (1.0 - u) * jr, D[e] += u * jr;
+    double* k = &abcd[4 * e];
+    k[0] += jx, k[1] -= u * jx, k[2] += (1.0 - u) * jr, k[3] += u * jr;
   }
   Dual<N> r = constant<N>(w);
   for (int e = 0; e < M.S; ++e) {
     const Dual<N> &xf = v.xf[e], &L = v.L[e], &rf = v.rf[e], &rb = v.rb[e];
-    for (int i = 0; i < N; ++i) r.d[i] += A[e] * xf.d[i] + B[e] * L.d[i] + C[e] * rf.d[i] + D[e] * rb.d[i];
+    const double* k = &abcd[4 * e];
+    for (int i = 0; i < N; ++i) r.d[i] += k[0] * xf.d[i] + k[1] * L.d[i] + k[2] * rf.d[i] + k[3] * rb.d[i];
   }
   const Dual<N>* cg[3] = {&v.cg.x, &v.cg.y, &v.cg.z};
   for (int j = 0; j < 3; ++j)
@@ -454,7 +458,7 @@ void unit_terms(const DesignModel& M, const VehicleS<Dual<N>>& v, Scratch& sc, D
     sc.jv_curves.resize(18 * M.V);
     hull_wrench<true>(sc.verts.data(), M.V, M.faces.data(), M.F, nu, cg, M.rho, M.curves, w, jnu,
                       sc.jv_curves.data(), jcg);
-    for (int i = 0; i < 6; ++i) unit[0][i] = contract(M, w[i], sc.jv_curves.data() + i * rs, jcg + 3 * i, v);
+    for (int i = 0; i < 6; ++i) unit[0][i] = contract(M, w[i], sc.jv_curves.data() + i * rs, jcg + 3 * i, v, sc.abcd);
   }
   if (M.resistance) {
     double w[18], jnu[108], jcg[54];
@@ -463,7 +467,7 @@ void unit_terms(const DesignModel& M, const VehicleS<Dual<N>>& v, Scratch& sc, D
                            sc.jv_resist.data(), jcg);
     for (int t = 0; t < 3; ++t)
       for (int i = 0; i < 6; ++i)
-        unit[1 + t][i] = contract(M, w[6 * t + i], sc.jv_resist.data() + t * 18 * M.V + i * rs, jcg + 18 * t + 3 * i, v);
+        unit[1 + t][i] = contract(M, w[6 * t + i], sc.jv_resist.data() + t * 18 * M.V + i * rs, jcg + 18 * t + 3 * i, v, sc.abcd);
   }
 }
 
