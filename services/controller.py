@@ -21,11 +21,12 @@ finish, oldest mission first. A pool of at most that many threads reads the stre
 
 `refining` (the monotone library, core.design.dominance; `search.refine_top_k` > 0): every
 cell's search is finished. Each cell's refine-stage design row (its own cache key: the
-cell's search key, K and the search keys of the cells it dominates) is submitted as a
-Ray task as soon as its search and the refine rows of every cell it dominates are
-finished (dominance order; it may start while other cells still search), with their
-designs as warm starts and floors. A task's `design` is
-its refine row, `search_design` the search.
+cell's search key, K, the local search's rounds and the search keys of the whole grid) is
+submitted as a Ray task as soon as the searches of its cell and of every comparable cell
+are finished (it may start while other cells still search), with their leaders as warm
+starts. When every refine row is finished, the floors are applied in the same transaction
+that moves the mission to `solving_fleet` (`_apply_floors`). A task's `design` is its
+refine row, `search_design` the search.
 
 `solving_fleet`: every design is succeeded, infeasible or failed. The fleet
 solver runs on the succeeded library designs; the homogeneous baseline on the
@@ -62,7 +63,7 @@ from sqlalchemy.exc import IntegrityError, OperationalError, StatementError
 from sqlalchemy.exc import TimeoutError as PoolTimeout
 from sqlalchemy.orm import Session
 
-from core.design.dominance import Cell
+from core.design.dominance import Cell, best_floor, inherited
 from core.errors import AuvfleetError, InfeasibleError, InputError
 from core.mission.spec import Mission as MissionSpec
 from core.mission.spec import mission_from_dict
@@ -433,7 +434,7 @@ class Controller:
             inputs = design_inputs(spec, p.mass_limit_kg, p.depth_m)
             cells.append((p, inputs, design_key(inputs)))
         return _Plan(mission_id, mission.search.topologies, cells,
-                     refine_keys(cells, mission.search.refine_top_k))
+                     refine_keys(cells, mission.search.refine_top_k, mission.search.local_rounds))
 
     def _write_plan(self, plan: _Plan) -> None:
         """Store the plan: queued → running, one design row per cache key (shared)."""
@@ -495,6 +496,7 @@ class Controller:
         searches = [t.search_design or t.design for t in m.tasks]
         refines = [t.design for t in m.tasks if t.search_design is not None]
         if finished(searches) and finished(refines):
+            self._apply_floors(m)
             m.state = "solving_fleet"
             to_solve.append(m.id)
         elif finished(searches) and m.state == "running":
@@ -502,13 +504,43 @@ class Controller:
 
     @staticmethod
     def _refine_ready(m: Mission, t: DesignTask) -> bool:
-        """A refine row may start once its search and the refine rows of every cell its cell
-        dominates are finished (their final designs are its floors)."""
+        """A refine row may start once the searches of its cell and of every comparable cell
+        (their leaders are its warm starts) are finished."""
         if t.search_design is None or t.search_design.status not in FINISHED_DESIGN_STATES:
             return False
         cell = Cell(t.mass_limit_kg, t.depth_m)
-        return all(o.design is None or o.design.status in FINISHED_DESIGN_STATES
-                   for o in m.tasks if cell.dominates(Cell(o.mass_limit_kg, o.depth_m)))
+        for o in m.tasks:
+            other = Cell(o.mass_limit_kg, o.depth_m)
+            search = o.search_design or o.design
+            if (cell.dominates(other) or other.dominates(cell)) and search is not None \
+                    and search.status not in FINISHED_DESIGN_STATES:
+                return False
+        return True
+
+    @staticmethod
+    def _apply_floors(m: Mission) -> None:
+        """The floors (core.design.dominance.best_floor): each refine row that a cell it
+        dominates beats takes that cell's refined design as it is, with its artifacts. A row
+        whose search failed stays failed. Idempotent, and independent of the order."""
+        rows: dict[Cell, Design] = {}
+        for t in m.tasks:
+            if t.search_design is not None and t.design is not None:
+                rows.setdefault(Cell(t.mass_limit_kg, t.depth_m), t.design)
+        for cell in sorted(rows):
+            d = rows[cell]
+            if d.status not in ("succeeded", "infeasible"):
+                continue
+            below = [(c, r.design_json) for c, r in rows.items()
+                     if cell.dominates(c) and r.status == "succeeded" and r.design_json]
+            pick = best_floor(cell, d.design_json if d.status == "succeeded" else None, below)
+            if pick is None:
+                continue
+            donor = rows[pick[0]]
+            _store_best(d, {"design": inherited(pick[1], pick[0]), "topology_hash": donor.topology_hash,
+                            "explanation": donor.explanation})
+            d.mesh_stl, d.mesh_glb, d.image_png = donor.mesh_stl, donor.mesh_glb, donor.image_png
+            d.best_rate_m2s = donor.survey_rate_m2s
+            d.status, d.error = "succeeded", None
 
     def _dispatch(self, missions: list[Mission]) -> list[tuple[int, int, dict[str, Any]]]:
         """Mark the designs to submit now (running), up to `capacity` streams; the other idle
@@ -779,40 +811,40 @@ def plan_tasks(mission: MissionSpec, homogeneous_counts: list[int] | None = None
     return planned
 
 
-def refine_keys(cells: list[tuple[PlannedTask, dict[str, Any], str]], k: int) -> list[tuple[dict[str, Any], str] | None]:
+def refine_keys(cells: list[tuple[PlannedTask, dict[str, Any], str]], k: int,
+                local_rounds: int = 0) -> list[tuple[dict[str, Any], str] | None]:
     """The refine stage's (key inputs, cache key) of each planned cell, or None when k = 0:
-    its result is determined by its own search key, k and the search keys of the cells it
-    dominates (their refine results are determined by subsets of those)."""
+    its result (after the floors) is determined by its own search key, k, the local search's
+    rounds and the search keys of the grid (its warm starts come from the comparable cells,
+    its floors from the cells it dominates, whose warm starts come from theirs)."""
     if k <= 0:
         return [None] * len(cells)
-    by_cell: dict[Cell, str] = {}
-    for p, _, key in cells:
-        by_cell.setdefault(Cell(p.mass_limit_kg, p.depth_m), key)
+    grid = sorted({key for _, _, key in cells})
     out = []
-    for p, _, key in cells:
-        cell = Cell(p.mass_limit_kg, p.depth_m)
-        inputs = {"stage": "refine", "search_key": key, "refine_top_k": int(k),
-                  "donor_search_keys": sorted(by_cell[c] for c in by_cell if cell.dominates(c))}
+    for _, _, key in cells:
+        inputs = {"stage": "refine", "search_key": key, "refine_top_k": int(k), "local_rounds": int(local_rounds),
+                  "grid_search_keys": grid}
         out.append((inputs, design_key(inputs)))
     return out
 
 
 def refine_inputs(m: Mission, d: Design) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
-    """The refine row `d`'s inputs within mission `m`: its search's design and, per cell it
-    dominates, that cell's final design (the floor) and its search's leaders (warm starts)."""
+    """The refine row `d`'s inputs within mission `m`: its search's design and, per comparable
+    cell, its warm starts: the search's leaders of a cell it dominates, the search's best of
+    a cell that dominates it."""
     base = d.base
     own = base.design_json if base is not None and base.status == "succeeded" else None
     cell = Cell(d.mass_limit_kg, d.depth_m)
     donors: dict[Cell, dict[str, Any]] = {}
     for t in m.tasks:
         c = Cell(t.mass_limit_kg, t.depth_m)
-        if c in donors or not cell.dominates(c):
+        if c in donors or not (cell.dominates(c) or c.dominates(cell)):
             continue
-        final = t.design.design_json if t.design is not None and t.design.status == "succeeded" else None
         search = t.search_design
-        leaders = (search.leaders if search is not None and search.leaders is not None
-                   else [search.design_json] if search is not None and search.design_json else [])
-        donors[c] = {"mass_limit_kg": c.mass_limit_kg, "depth_m": c.depth_m, "final": final, "leaders": leaders}
+        best = [search.design_json] if search is not None and search.design_json else []
+        leaders = (search.leaders if cell.dominates(c) and search is not None and search.leaders is not None
+                   else best)
+        donors[c] = {"mass_limit_kg": c.mass_limit_kg, "depth_m": c.depth_m, "leaders": leaders}
     return own, [donors[c] for c in sorted(donors)]
 
 

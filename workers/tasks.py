@@ -173,8 +173,9 @@ def refine_messages(
 ) -> Iterator[dict[str, Any]]:
     """The message stream of one cell's monotone-library step (the body of `design_refine`).
 
-    `own`: the cell's search result (design JSON or None); `donors`: the cells it dominates,
-    each {"mass_limit_kg", "depth_m", "final": design JSON or None, "leaders": [design JSON]}."""
+    `own`: the cell's search result (design JSON or None); `donors`: the comparable cells,
+    each {"mass_limit_kg", "depth_m", "leaders": [design JSON]}. The floors are the
+    controller's, after every cell is refined."""
     from core.design.dominance import Cell, Donor, refine
     from core.design.problem import DesignTask
     from core.mission.spec import Mission
@@ -182,13 +183,12 @@ def refine_messages(
     mission = Mission.model_validate(mission_spec)
     where = {"pid": os.getpid(), "node": socket.gethostname()}
     task = DesignTask.from_mission(mission, mass_limit_kg, depth_m)
-    cells = [Donor(Cell(float(d["mass_limit_kg"]), float(d["depth_m"])), d.get("final"), tuple(d.get("leaders") or ()))
-             for d in donors]
+    cells = [Donor(Cell(float(d["mass_limit_kg"]), float(d["depth_m"])), tuple(d.get("leaders") or ())) for d in donors]
     best = own
 
     def produce(should_stop: Callable[[], bool]) -> Iterator[Any]:
-        return refine(task, own, cells, mission.search.refine_top_k, max_iter=mission.search.slsqp_max_iter,
-                      should_stop=should_stop)
+        return refine(task, own, cells, mission.search.refine_top_k, local_rounds=mission.search.local_rounds,
+                      max_iter=mission.search.slsqp_max_iter, should_stop=should_stop)
 
     stream = relay(produce)
     try:
@@ -202,11 +202,10 @@ def refine_messages(
         stream.close()
     if best is None:
         yield {"type": "end", "status": "infeasible", **where,
-               "reason": "no feasible design in this cell's search or in any cell it dominates"}
+               "reason": "no feasible design in this cell's search, its warm starts or its local search"}
         return
     yield {"type": "result", "design": best}
-    # a floor keeps the depth rating it was designed for (its candidate's), deeper than this cell's
-    yield design_artifacts(best, float((best.get("candidate") or {}).get("depth_m", depth_m)), render)
+    yield design_artifacts(best, depth_m, render)
     yield {"type": "end", "status": "succeeded", "reason": None, **where}
 
 

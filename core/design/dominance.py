@@ -3,19 +3,23 @@
 A design feasible for (mass limit m', depth d') is feasible for every (m ≥ m', d ≤ d'): it
 is light enough, and a hull rated deeper holds at a shallower depth. Cell (m, d) therefore
 *dominates* (m', d') when m ≥ m' and d ≤ d' (and they differ), and the best survey rate can
-only grow with the mass limit and towards shallower depth. Independent random searches per
-cell do not respect that. After the per-cell searches, `refine` gives each cell
+only grow with the mass limit and towards shallower depth. Independent searches per cell do
+not respect that. After the per-cell searches, each cell is refined (`refine`, one Ray task
+per cell, all in parallel):
 
-1. warm starts: the best K topologies (by sortie rate) of every cell it dominates, each
-   re-optimised by SLSQP for this cell from that design's θ; the walls, caps and
-   everything else depending on the depth rating are re-sized by the model itself;
-2. floors: the final design of every cell it dominates, as it is (rated for its own,
-   deeper, depth and within its own, smaller, mass limit, so feasible here);
+1. warm starts: the best K topologies (by sortie rate) of every cell it dominates, and the
+   best topology of every cell that dominates it, each re-optimised by SLSQP for this cell
+   from that design's θ; the walls, caps and everything else depending on the depth rating
+   are re-sized by the model itself;
+2. a local search (`core.design.local`) over the grammar's edits of the best so far;
 
-and keeps the best of its own search, the warm starts and the floors, by sortie rate
-(a_sortie/t_sortie, the library's rate). Floors use the dominated cells' *final* designs,
-so the cells are refined in dominance order (`refine_order`) and the result is monotone
-by construction: no cell is below a cell it dominates.
+and keeps the best of its own search, the warm starts and the local search, by sortie rate
+(a_sortie/t_sortie, the library's rate). Then, once every cell is refined, the floors
+(`best_floor`): a cell takes, as it is, the best refined design of any cell it dominates
+when that beats its own (rated for its own, deeper, depth and within its own, smaller, mass
+limit, so feasible here). Dominance is transitive, so a cell's floor is the best refined
+design over all the cells below it, in any order of the pass, and no cell ends below a cell
+it dominates: monotone by construction.
 """
 from __future__ import annotations
 
@@ -24,6 +28,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Iterator
 
 from core.design.continuous import optimize_topology
+from core.design.local import local_search
 from core.design.problem import DesignTask
 from core.design.records import TopologyRecord
 from core.design.search import design_json
@@ -51,17 +56,6 @@ def dominated(cell: Cell, cells: list[Cell]) -> list[Cell]:
     return sorted({c for c in cells if cell.dominates(c)})
 
 
-def refine_order(cells: list[Cell]) -> list[list[Cell]]:
-    """Waves of cells: each cell comes after every cell it dominates (a topological order)."""
-    left, done, waves = sorted(set(cells)), set(), []
-    while left:
-        wave = [c for c in left if all(d in done for d in dominated(c, left + sorted(done)))]
-        waves.append(wave)
-        done.update(wave)
-        left = [c for c in left if c not in done]
-    return waves
-
-
 def sortie_rate(design: dict[str, Any] | None) -> float | None:
     if not design:
         return None
@@ -84,20 +78,19 @@ def top_k(designs: list[dict[str, Any]], k: int) -> list[dict[str, Any]]:
 
 @dataclass(frozen=True)
 class Donor:
-    """What a dominated cell offers: its final design (the floor) and its search's leaders."""
+    """What a comparable cell offers as warm starts: its search's leaders (a cell that
+    dominates the refined cell offers its search's best only)."""
 
     cell: Cell
-    final: dict[str, Any] | None
     leaders: tuple[dict[str, Any], ...] = ()
 
 
 def warm_starts(donors: list[Donor], k: int) -> list[tuple[Cell, dict[str, Any]]]:
-    """Each donor's best k topologies (its final design among them), deduplicated by topology
-    across donors keeping the highest rate; deterministic order (donor cell, then rank)."""
+    """Each donor's best k topologies, deduplicated by topology across donors keeping the
+    highest rate; deterministic order (donor cell, then rank)."""
     picked: dict[str, tuple[Cell, dict[str, Any]]] = {}
     for donor in sorted(donors, key=lambda d: d.cell):
-        pool = list(donor.leaders) + ([donor.final] if donor.final else [])
-        for d in top_k(pool, k):
+        for d in top_k(list(donor.leaders), k):
             h = d["topology_hash"]
             if h not in picked or sortie_rate(d) > sortie_rate(picked[h][1]):
                 picked[h] = (donor.cell, d)
@@ -112,18 +105,14 @@ def feasible_floor(design: dict[str, Any], cell: Cell) -> bool:
             and mass <= cell.mass_limit_kg * (1 + MASS_RTOL) and depth >= cell.depth_m)
 
 
-def _inherited(design: dict[str, Any], donor: Cell) -> dict[str, Any]:
-    return {**design, "inherited_from": {"mass_limit_kg": donor.mass_limit_kg, "depth_m": donor.depth_m}}
-
-
 def refine(task: DesignTask, own: dict[str, Any] | None, donors: list[Donor], k: int, *,
-           max_iter: int = 1000, should_stop: Callable[[], bool] | None = None) -> Iterator[TopologyRecord]:
-    """Warm starts and floors for `task`'s cell (module docstring); one record per warm start,
-    then one per floor (adopted or not). A record carrying `design` is a new best over `own`."""
-    cell = Cell(task.mass_limit_kg, task.depth_m)
+           local_rounds: int = 0, max_iter: int = 1000,
+           should_stop: Callable[[], bool] | None = None) -> Iterator[TopologyRecord]:
+    """Warm starts and the local search for `task`'s cell (module docstring): one record per
+    warm start, then one per local-search neighbour. `donors`: the comparable cells. A
+    record carrying `design` is a new best over `own`. The floors come after (`best_floor`)."""
     starts = warm_starts(donors, k)
-    floors = [(d.cell, d.final) for d in sorted(donors, key=lambda d: d.cell) if d.final]
-    budget = len(starts) + len(floors)
+    budget = len(starts)
     best, best_rate = own, sortie_rate(own)
     index = 0
     for source, start in starts:
@@ -152,21 +141,27 @@ def refine(task: DesignTask, own: dict[str, Any] | None, donors: list[Donor], k:
             iterations=res.iterations, nlopt_code=res.nlopt_code, wall_s=res.wall_s, reason=res.reason,
             best_so_far_m2s=(best or {}).get("candidate", {}).get("survey_rate_m2s"),
             best_sortie_rate_m2s=best_rate, design=design_out)
-    for source, final in floors:  # one record per floor, adopted or not
-        rate, c = sortie_rate(final), final.get("candidate") or {}
-        ok = rate is not None and feasible_floor(final, cell)
-        adopt = ok and (best_rate is None or rate > best_rate)
-        if adopt:
-            best, best_rate = _inherited(final, source), rate
-        yield TopologyRecord(
-            index=index, budget=budget, topology_hash=final.get("topology_hash", ""),
-            explanation=f"{final.get('explanation', '')} (the design of {source.label()}, as it is)",
-            feasible=ok, survey_rate_m2s=c.get("survey_rate_m2s") if ok else None,
-            sortie_rate_m2s=rate if ok else None,
-            reason=None if ok else f"not feasible for {cell.label()} as it is (mass or depth rating)",
-            best_so_far_m2s=(best or {}).get("candidate", {}).get("survey_rate_m2s"),
-            best_sortie_rate_m2s=best_rate, design=best if adopt else None)
-        index += 1
+        if res.reason == "cancelled":
+            return
+    yield from local_search(task, best, local_rounds, index=index, max_iter=max_iter, should_stop=should_stop)
+
+
+def best_floor(cell: Cell, own: dict[str, Any] | None,
+               below: list[tuple[Cell, dict[str, Any]]]) -> tuple[Cell, dict[str, Any]] | None:
+    """The floor `cell` adopts: the refined design, of a cell it dominates, with the highest
+    sortie rate above `own`'s that is feasible here as it is (`feasible_floor`); None if
+    none beats `own`. Ties keep the earlier cell (sorted), so the choice is deterministic."""
+    pick, rate = None, sortie_rate(own)
+    for donor, design in sorted(below, key=lambda cd: cd[0]):
+        r = sortie_rate(design)
+        if cell.dominates(donor) and r is not None and feasible_floor(design, cell) and (rate is None or r > rate):
+            pick, rate = (donor, design), r
+    return pick
+
+
+def inherited(design: dict[str, Any], donor: Cell) -> dict[str, Any]:
+    """A floor's design JSON: the donor's, marked with the cell it came from."""
+    return {**design, "inherited_from": {"mass_limit_kg": donor.mass_limit_kg, "depth_m": donor.depth_m}}
 
 
 def violations(rates: dict[Cell, float | None], rtol: float = 0.0) -> list[tuple[Cell, Cell, float]]:

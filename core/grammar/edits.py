@@ -323,3 +323,62 @@ def edit(design: Design, rng: np.random.Generator, operator: str | None = None,
         if out.design.topology_hash() != h0:
             return name, out
     return None
+
+
+# ---- the whole neighbourhood ------------------------------------------------------
+# Every layout one edit away, in a fixed order (operator, then position), for a local
+# search that tries them all (core.design.local) rather than drawing one.
+
+def _without(layout: Layout, k: int, j: int) -> Layout:
+    items = layout.segments[k].items
+    return _with_segment(layout, k, items[:j] + items[j + 1:])
+
+
+def _single_edits(layout: Layout, models: tuple[str, ...]) -> list[tuple[str, Layout]]:
+    segs, n = layout.segments, len(layout.segments)
+    battery = next((it.model for s in segs for it in s.items if it.kind == "battery"), "li_ion")
+    out: list[tuple[str, Layout]] = []
+    out += [("add_battery", _with_segment(layout, k, segs[k].items + (Item("battery", battery),))) for k in range(n)]
+    batteries = _positions(layout, lambda it: it.kind == "battery")
+    if len(batteries) >= 2:
+        out += [("remove_battery", _without(layout, k, j)) for k, j in batteries]
+    for k, j in _positions(layout, lambda it: True) if n >= 2 else []:
+        rest = _without(layout, k, j)
+        out += [("move_component", _with_segment(rest, to, rest.segments[to].items + (segs[k].items[j],)))
+                for to in range(n) if to != k]
+    out += [("add_segment", replace(layout, segments=segs[:at] + (Segment(()),) + segs[at:])) for at in range(n + 1)]
+    for k in range(n) if n >= 2 else []:
+        for to in (t for t in (k - 1, k + 1) if 0 <= t < n):  # its contents go to a neighbour
+            merged = list(segs)
+            merged[to] = replace(merged[to], items=merged[to].items + segs[k].items)
+            del merged[k]
+            out.append(("remove_segment", replace(layout, segments=tuple(merged))))
+    out += [("add_thruster", _with_segment(layout, k, segs[k].items + (Item("thruster", m, mirrored),)))
+            for k in range(n) for m in models for mirrored in (False, True)]
+    thrusters = _positions(layout, lambda it: it.kind == "thruster")
+    out += [("remove_thruster", _without(layout, k, j)) for k, j in thrusters]
+    out += [("swap_thruster_model", replace(layout, main_model=m)) for m in models if m != layout.main_model]
+    for k, j in thrusters:
+        it = segs[k].items[j]
+        out += [("swap_thruster_model", _with_segment(layout, k, segs[k].items[:j] + (replace(it, model=m),)
+                                                      + segs[k].items[j + 1:])) for m in models if m != it.model]
+        out.append(("toggle_mirror", _with_segment(layout, k, segs[k].items[:j] + (replace(it, mirrored=not it.mirrored),)
+                                                   + segs[k].items[j + 1:])))
+    return out
+
+
+def neighbours(design: Design) -> list[tuple[str, Realised]]:
+    """Every design one edit from `design` that the grammar allows, one per topology (the
+    first edit reaching it), in a fixed order; `design` itself is not among them."""
+    seen = {design.topology_hash()}
+    out: list[tuple[str, Realised]] = []
+    for name, layout in _single_edits(read_layout(design), thruster_models(design.grammar)):
+        try:
+            realised = realise(layout, design.grammar, design.catalog)
+        except GrammarError:
+            continue
+        h = realised.design.topology_hash()
+        if h not in seen:
+            seen.add(h)
+            out.append((name, realised))
+    return out

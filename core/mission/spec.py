@@ -118,6 +118,7 @@ SLSQP_ITER = Range(1, 10_000)
 SEED = Range(0, 2**63 - 1)
 WALL_TIME = Range(0, 7 * 86400, "s", lo_open=True)
 REFINE_TOP_K = Range(0, 10)
+LOCAL_ROUNDS = Range(0, 5)
 
 
 def _kind(value: Any) -> str:
@@ -230,6 +231,9 @@ class SearchBudget(BaseModel):
     refine_top_k: _whole(REFINE_TOP_K) = Field(
         default=3, description=f"monotone library: each cell re-optimises the best K topologies of every cell "
                                f"it dominates (0 = off), K in {REFINE_TOP_K}")
+    local_rounds: _whole(LOCAL_ROUNDS) = Field(
+        default=1, description=f"monotone library: sweeps of the local search over the grammar's edits of the "
+                               f"cell's best (0 = off; needs refine_top_k > 0), in {LOCAL_ROUNDS}")
     # Where topologies come from (core.design.evolve, docs/model.md §Random search):
     # random draws (the paper's) or edits of the best so far through the grammar's rules.
     strategy: Annotated[Literal["random", "evolve"], BeforeValidator(_strategy)] = Field(

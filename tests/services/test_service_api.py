@@ -231,7 +231,7 @@ def test_schemathesis_fuzz(server, tmp_path):
     result = subprocess.run(
         [str(cli), "run", f"{server.url}/openapi.json", "--checks", checks, "--max-examples", "25",
          "--seed", "7", "--phases", "coverage,fuzzing,stateful", "--generation-database", "none",
-         "--no-color", "--workers", "2", "--request-timeout", "30"],
+         "--no-color", "--workers", "1", "--request-timeout", "30"],
         cwd=tmp_path, capture_output=True, text=True, timeout=240,
     )
     tail = result.stdout[-4000:] + result.stderr[-2000:]

@@ -65,8 +65,7 @@ def _stages(db_path) -> dict[int, tuple[str, str, int, str | None]]:
 
 def test_kill_while_refining_resumes_the_refine_stage_only(tmp_path):
     """SIGKILL during the monotone-library step: every finished row (search or refine) is kept
-    as it is; the unfinished ones run again (refine rows in dominance order) and the mission
-    succeeds."""
+    as it is; the unfinished ones run again and the mission succeeds."""
     db_path = tmp_path / "refine.db"
     server = Server(db_path, tmp_path / "server.log").start()
     mission = tiny_mission("refine-restart", homogeneous_counts=[], mass_limits_kg=[300, 500, 1000],
@@ -95,8 +94,9 @@ def test_kill_while_refining_resumes_the_refine_stage_only(tmp_path):
     finally:
         server.stop()
     for i, (stage, status, submissions, finished_at) in before.items():
-        if status in ("succeeded", "infeasible"):
-            assert after[i] == (stage, status, submissions, finished_at), (i, stage)
+        if status in ("succeeded", "infeasible"):  # not run again (a floor may lift an infeasible cell)
+            assert after[i][0] == stage and after[i][2:] == (submissions, finished_at), (i, stage)
+            assert after[i][1] == status or (stage, status, after[i][1]) == ("refine", "infeasible", "succeeded")
         else:
             assert after[i][1] in ("succeeded", "infeasible"), (i, stage)
     assert any(v[0] == "refine" and v[1] not in ("succeeded", "infeasible") for v in before.values())

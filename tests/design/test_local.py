@@ -1,0 +1,68 @@
+"""The local search over the grammar's edits (core/design/local.py) and the whole
+neighbourhood it sweeps (core/grammar/edits.py: neighbours)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from core.design.local import local_search
+from core.design.problem import DesignTask
+from core.design.search import best_design
+from core.grammar import Design, sample_design
+from core.grammar.edits import edit, neighbours
+from core.mission import load_mission
+
+
+@pytest.fixture(scope="module")
+def mission():
+    return load_mission("examples/paper_mission.yaml")
+
+
+def test_the_neighbourhood_is_every_topology_a_random_edit_can_reach(catalog):
+    """Brute force: 3000 seeded random edits of each design reach exactly the enumerated set."""
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        design = sample_design(rng, catalog=catalog)
+        enumerated = [rl.design.topology_hash() for _, rl in neighbours(design)]
+        assert len(enumerated) == len(set(enumerated)) and design.topology_hash() not in enumerated
+        draws = np.random.default_rng(0)
+        sampled = set()
+        for _ in range(3000):
+            e = edit(design, draws)
+            if e is not None:
+                sampled.add(e[1].design.topology_hash())
+        assert sampled == set(enumerated)
+        assert neighbours(design)[0][1].design.topology_hash() == enumerated[0]  # a fixed order
+
+
+def test_the_local_search_climbs_and_stops_at_a_local_optimum(mission, catalog):
+    """From a weak 3-topology design, each sweep that finds a better neighbour moves to it;
+    the result is never worse, feasible in the cell, and the same on a second run."""
+    start = best_design(mission, 300.0, 800.0, topologies=3, seed=5, slsqp_max_iter=300, catalog=catalog)
+    task = DesignTask.from_mission(mission, 300.0, 800.0, catalog=catalog)
+    rate0 = start["candidate"]["sortie_rate_m2s"]
+
+    def run():
+        recs = list(local_search(task, start, 2, index=7, max_iter=300))
+        best = [r.design for r in recs if r.design is not None]
+        return recs, (best[-1] if best else start)
+
+    recs, best = run()
+    assert recs[0].index == 7 and [r.index for r in recs] == list(range(7, 7 + len(recs)))
+    first = Design.from_json(start)
+    assert len([r for r in recs if "(local search 1:" in r.explanation]) == len(neighbours(first))
+    assert best["candidate"]["sortie_rate_m2s"] > rate0, "a 3-topology design should have a better neighbour"
+    assert best["candidate"]["mass_kg"] <= 300.0 * (1 + 1e-6) and best["candidate"]["depth_m"] == 800.0
+    new = [r.sortie_rate_m2s for r in recs if r.design is not None]
+    assert new == sorted(new) and all(b > a for a, b in zip(new, new[1:]))
+    if any("(local search 2:" in r.explanation for r in recs):  # a second sweep only after a gain
+        assert any(r.design is not None for r in recs if "(local search 1:" in r.explanation)
+    again, best2 = run()
+    assert [(r.topology_hash, r.sortie_rate_m2s) for r in again] == [(r.topology_hash, r.sortie_rate_m2s) for r in recs]
+    assert best2["theta"] == best["theta"]
+
+
+def test_no_rounds_no_work(mission, catalog):
+    start = best_design(mission, 300.0, 800.0, topologies=2, seed=5, slsqp_max_iter=100, catalog=catalog)
+    task = DesignTask.from_mission(mission, 300.0, 800.0, catalog=catalog)
+    assert list(local_search(task, start, 0)) == [] and list(local_search(task, None, 2)) == []
