@@ -47,7 +47,7 @@ from core.catalog import load_catalog  # noqa: E402
 from core.design import continuous  # noqa: E402
 from core.design.continuous import ContinuousResult, optimize_topology  # noqa: E402
 from core.design.initial import initial_theta  # noqa: E402
-from core.design.problem import DesignTask, TopologyProblem  # noqa: E402
+from core.design.topology_problem import DesignTask, TopologyProblem  # noqa: E402
 from core.design.slsqp import Evaluation  # noqa: E402
 from core.grammar import Design, sample_design  # noqa: E402
 from core.physics import PRESETS, physics_preset  # noqa: E402

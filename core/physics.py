@@ -18,12 +18,10 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
+from core.constants import G, SEAWATER_DENSITY, SEAWATER_KINEMATIC_VISCOSITY
 from core.errors import InputError
 from core.sim.curves import REFERENCES, DragCurves
 
-G = 9.80665  # m/s², standard gravity (one value everywhere)
-SEAWATER_DENSITY = 1027.0  # kg/m³, the default ρ (a mission gives its own)
-SEAWATER_KINEMATIC_VISCOSITY = 1.19e-6  # m²/s, 15 °C, 35 g/kg (ITTC 2011 fresh/sea water tables)
 
 PowerModel = Literal["thrust_speed", "actuator_disk"]
 Buckling = Literal["long_tube", "finite_length"]

@@ -1,10 +1,10 @@
-"""Alembic environment: SQLite in batch mode, metadata from services.db.models."""
+"""Alembic environment: SQLite in batch mode, metadata from services.db.tables."""
 from __future__ import annotations
 
 from alembic import context
 from sqlalchemy import create_engine, pool
 
-from services.db.models import Base
+from services.db.tables import Base
 
 config = context.config
 target_metadata = Base.metadata

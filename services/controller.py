@@ -63,20 +63,21 @@ from sqlalchemy.exc import IntegrityError, OperationalError, StatementError
 from sqlalchemy.exc import TimeoutError as PoolTimeout
 from sqlalchemy.orm import Session
 
+from core.constants import DAY_S
 from core.design.dominance import Cell, best_floor, inherited
 from core.errors import AuvfleetError, InfeasibleError, InputError
 from core.mission.spec import Mission as MissionSpec
 from core.mission.spec import mission_from_dict
 
 from .db.engine import Database
-from .db.models import (
+from .db.tables import (
     REUSABLE_DESIGN_STATES,
     TERMINAL_MISSION_STATES,
-    Design,
-    DesignTask,
-    Fleet,
-    Mission,
-    TopologyEvaluation,
+    DesignRow,
+    DesignTaskRow,
+    FleetRow,
+    MissionRow,
+    EvaluationRow,
     utcnow,
 )
 from .design_key import design_inputs, design_key
@@ -91,7 +92,6 @@ WORKING_STATES = ("running", "refining")  # design searches (and refine steps) a
 # Errors of the database itself, not of one mission: the step fails and is retried.
 DATABASE_DOWN = (OperationalError, PoolTimeout)
 FINISHED_DESIGN_STATES = ("succeeded", "infeasible", "failed")
-DAY_S = 86_400.0
 GRAPH_KEYS = ("format", "nodes", "edges", "next_id", "derivation", "grammar_version")
 # /healthz reports the controller degraded after this many failed steps in a row.
 FAILING_AFTER_STEPS = 3
@@ -201,7 +201,7 @@ class Controller:
         settings: Settings,
         *,
         task: Any = None,
-        solver: Callable[[MissionSpec, list[tuple[DesignTask, Design]]], dict[str, Any]] | None = None,
+        solver: Callable[[MissionSpec, list[tuple[DesignTaskRow, DesignRow]]], dict[str, Any]] | None = None,
         refine_task: Any = None,
     ):
         self.db = db
@@ -301,7 +301,7 @@ class Controller:
         with self._lock:
             with self.db.write_session.begin() as s:
                 if idempotency_key is not None:
-                    existing = s.scalars(select(Mission).where(Mission.idempotency_key == idempotency_key)).first()
+                    existing = s.scalars(select(MissionRow).where(MissionRow.idempotency_key == idempotency_key)).first()
                     if existing is not None:
                         if existing.spec_hash != digest:
                             raise ConflictError(
@@ -311,11 +311,11 @@ class Controller:
                         return existing.id, False
                 if client is not None:
                     limit = self.settings.max_active_missions_per_client
-                    active = s.scalar(select(func.count()).select_from(Mission).where(
-                        Mission.client == client, Mission.state.in_(ACTIVE_STATES)))
+                    active = s.scalar(select(func.count()).select_from(MissionRow).where(
+                        MissionRow.client == client, MissionRow.state.in_(ACTIVE_STATES)))
                     if active >= limit:
                         raise TooManyActiveMissionsError(limit, active)
-                row = Mission(
+                row = MissionRow(
                     name=mission.name, spec=data, spec_hash=digest,
                     idempotency_key=idempotency_key, state="queued", client=client,
                 )
@@ -332,7 +332,7 @@ class Controller:
         """Request cancellation; returns the new state. Finished missions: ConflictError."""
         with self._lock:
             with self.db.write_session.begin() as s:
-                m = s.get(Mission, mission_id)
+                m = s.get(MissionRow, mission_id)
                 if m is None:
                     raise NotFoundError("mission", mission_id)
                 if m.state in TERMINAL_MISSION_STATES:
@@ -347,7 +347,7 @@ class Controller:
 
     def mission_state(self, mission_id: int) -> str:
         with self.db.read_session() as s:
-            m = s.get(Mission, mission_id)
+            m = s.get(MissionRow, mission_id)
             if m is None:
                 raise NotFoundError("mission", mission_id)
             return m.state
@@ -357,11 +357,11 @@ class Controller:
         """Recover after a restart: nothing of a previous process is still streaming here."""
         with self._lock, self.db.write_session.begin() as s:
             orphans = s.scalars(
-                select(Design).where(Design.status == "running", Design.id.not_in(list(self._streams)))
+                select(DesignRow).where(DesignRow.status == "running", DesignRow.id.not_in(list(self._streams)))
             ).all()
             for d in orphans:
                 d.status = "pending"  # the running missions that need it resubmit it
-            for m in s.scalars(select(Mission).where(Mission.state == "cancelling")).all():
+            for m in s.scalars(select(MissionRow).where(MissionRow.state == "cancelling")).all():
                 m.state, m.finished_at = "cancelled", utcnow()
             self._cancel_unneeded(s)
 
@@ -385,8 +385,8 @@ class Controller:
         with self._lock:
             with self.db.write_session.begin() as s:
                 missions = s.scalars(
-                    select(Mission).where(Mission.state.in_(ACTIVE_STATES[1:]))  # all but queued
-                    .order_by(Mission.id)
+                    select(MissionRow).where(MissionRow.state.in_(ACTIVE_STATES[1:]))  # all but queued
+                    .order_by(MissionRow.id)
                 ).all()
                 for m in missions:
                     if m.state in WORKING_STATES:
@@ -407,7 +407,7 @@ class Controller:
         """Plan each queued mission on its own; one that cannot be planned fails alone."""
         with self.db.read_session() as s:
             queued = s.execute(
-                select(Mission.id, Mission.spec).where(Mission.state == "queued").order_by(Mission.id)
+                select(MissionRow.id, MissionRow.spec).where(MissionRow.state == "queued").order_by(MissionRow.id)
             ).all()
         for mission_id, spec in queued:
             try:
@@ -441,18 +441,18 @@ class Controller:
         for attempt in (1, 2):
             try:
                 with self._lock, self.db.write_session.begin() as s:
-                    m = s.get(Mission, plan.mission_id)
+                    m = s.get(MissionRow, plan.mission_id)
                     if m is None or m.state != "queued":
                         return  # cancelled while it was being planned: it stays cancelled
                     refine = plan.refine or [None] * len(plan.cells)
                     keys = sorted({key for _, _, key in plan.cells} | {r[1] for r in refine if r is not None})
-                    designs = {d.cache_key: d for d in s.scalars(select(Design).where(Design.cache_key.in_(keys)))}
+                    designs = {d.cache_key: d for d in s.scalars(select(DesignRow).where(DesignRow.cache_key.in_(keys)))}
 
                     def row(key: str, p: PlannedTask, inputs: dict[str, Any], stage: str, budget: int,
-                            base: Design | None = None) -> Design:
+                            base: DesignRow | None = None) -> DesignRow:
                         d = designs.get(key)
                         if d is None:
-                            d = designs[key] = Design(
+                            d = designs[key] = DesignRow(
                                 cache_key=key, mass_limit_kg=p.mass_limit_kg, depth_m=p.depth_m,
                                 key_inputs=inputs, status="pending", budget=budget,
                                 topologies_done=0, submissions=0, stage=stage, base=base,
@@ -465,7 +465,7 @@ class Controller:
                     for (p, inputs, key), ref in zip(plan.cells, refine):
                         searched = row(key, p, inputs, "search", plan.budget)
                         final = searched if ref is None else row(ref[1], p, ref[0], "refine", 0, searched)
-                        s.add(DesignTask(
+                        s.add(DesignTaskRow(
                             mission=m, design=final, search_design=None if ref is None else searched,
                             kind=p.kind, mass_limit_kg=p.mass_limit_kg, depth_m=p.depth_m,
                             vehicle_count=p.vehicle_count, cached=final.status in REUSABLE_DESIGN_STATES,
@@ -483,14 +483,14 @@ class Controller:
     def _fail_queued(self, mission_id: int, reason: str) -> None:
         log.warning("mission %s cannot be planned: %s", mission_id, reason)
         with self._lock, self.db.write_session.begin() as s:
-            m = s.get(Mission, mission_id)
+            m = s.get(MissionRow, mission_id)
             if m is not None and m.state == "queued":
                 m.state, m.finished_at, m.reason = "failed", utcnow(), reason
 
     # ---- running missions and the dispatch of design searches --------------------------
-    def _advance_running(self, m: Mission, to_solve: list[int]) -> None:
+    def _advance_running(self, m: MissionRow, to_solve: list[int]) -> None:
         """running → refining once every search is finished; → solving_fleet once every design is."""
-        def finished(ds: list[Design | None]) -> bool:
+        def finished(ds: list[DesignRow | None]) -> bool:
             return all(d.status in FINISHED_DESIGN_STATES for d in ds if d is not None)
 
         searches = [t.search_design or t.design for t in m.tasks]
@@ -503,7 +503,7 @@ class Controller:
             m.state = "refining"
 
     @staticmethod
-    def _refine_ready(m: Mission, t: DesignTask) -> bool:
+    def _refine_ready(m: MissionRow, t: DesignTaskRow) -> bool:
         """A refine row may start once the searches of its cell and of every comparable cell
         (their leaders are its warm starts) are finished."""
         if t.search_design is None or t.search_design.status not in FINISHED_DESIGN_STATES:
@@ -518,11 +518,11 @@ class Controller:
         return True
 
     @staticmethod
-    def _apply_floors(m: Mission) -> None:
+    def _apply_floors(m: MissionRow) -> None:
         """The floors (core.design.dominance.best_floor): each refine row that a cell it
         dominates beats takes that cell's refined design as it is, with its artifacts. A row
         whose search failed stays failed. Idempotent, and independent of the order."""
-        rows: dict[Cell, Design] = {}
+        rows: dict[Cell, DesignRow] = {}
         for t in m.tasks:
             if t.search_design is not None and t.design is not None:
                 rows.setdefault(Cell(t.mass_limit_kg, t.depth_m), t.design)
@@ -542,7 +542,7 @@ class Controller:
             d.best_rate_m2s = donor.survey_rate_m2s
             d.status, d.error = "succeeded", None
 
-    def _dispatch(self, missions: list[Mission]) -> list[tuple[int, int, dict[str, Any]]]:
+    def _dispatch(self, missions: list[MissionRow]) -> list[tuple[int, int, dict[str, Any]]]:
         """Mark the designs to submit now (running), up to `capacity` streams; the other idle
         designs of these missions wait as pending. `missions`: running or refining, oldest
         first. Returns (design id, mission id, spec) to launch."""
@@ -575,7 +575,7 @@ class Controller:
                         d.status, d.error = "pending", None  # waits for a free slot
         return to_submit
 
-    def _advance_cancelling(self, s: Session, m: Mission) -> None:
+    def _advance_cancelling(self, s: Session, m: MissionRow) -> None:
         needed = self._needed_elsewhere(s, exclude=m.id)
         waiting = False
         for t in m.tasks:
@@ -592,18 +592,18 @@ class Controller:
 
     def _needed_elsewhere(self, s: Session, exclude: int | None = None) -> set[int]:
         q = (
-            select(DesignTask.design_id, DesignTask.search_design_id)
-            .join(Mission, Mission.id == DesignTask.mission_id)
-            .where(Mission.state.in_(("queued", "running", "refining", "solving_fleet")))
+            select(DesignTaskRow.design_id, DesignTaskRow.search_design_id)
+            .join(MissionRow, MissionRow.id == DesignTaskRow.mission_id)
+            .where(MissionRow.state.in_(("queued", "running", "refining", "solving_fleet")))
         )
         if exclude is not None:
-            q = q.where(Mission.id != exclude)
+            q = q.where(MissionRow.id != exclude)
         return {i for pair in s.execute(q) for i in pair if i is not None}
 
     def _cancel_unneeded(self, s: Session) -> None:
         """Designs pending/running that no active mission needs any more become cancelled."""
         needed = self._needed_elsewhere(s)
-        for d in s.scalars(select(Design).where(Design.status.in_(("pending", "running")))).all():
+        for d in s.scalars(select(DesignRow).where(DesignRow.status.in_(("pending", "running")))).all():
             if d.id not in needed and d.id not in self._streams:
                 d.status, d.finished_at = "cancelled", utcnow()
 
@@ -625,10 +625,10 @@ class Controller:
     # ---- Ray tasks and their streams -----------------------------------------------
     def _launch(self, design_id: int, mission_id: int, spec: dict[str, Any]) -> None:
         with self.db.read_session() as s:
-            d = s.get(Design, design_id)
+            d = s.get(DesignRow, design_id)
             mass, depth, stage = d.mass_limit_kg, d.depth_m, d.stage
             if stage == "refine":
-                own, donors = refine_inputs(s.get(Mission, mission_id), d)
+                own, donors = refine_inputs(s.get(MissionRow, mission_id), d)
         try:
             if stage == "refine":
                 generator = self._refine_task.options(
@@ -685,17 +685,17 @@ class Controller:
 
     def _apply(self, design_id: int, message: dict[str, Any]) -> None:
         with self._lock, self.db.write_session.begin() as s:
-            d = s.get(Design, design_id)
+            d = s.get(DesignRow, design_id)
             kind = message.get("type")
             if kind == "topology":
                 rec = message["record"]
                 exists = s.scalar(
-                    select(func.count(TopologyEvaluation.id)).where(
-                        TopologyEvaluation.design_id == design_id, TopologyEvaluation.index == rec["index"]
+                    select(func.count(EvaluationRow.id)).where(
+                        EvaluationRow.design_id == design_id, EvaluationRow.index == rec["index"]
                     )
                 )
                 if not exists:
-                    s.add(TopologyEvaluation(
+                    s.add(EvaluationRow(
                         design_id=design_id, index=rec["index"], topology_hash=rec["topology_hash"],
                         explanation=rec["explanation"], feasible=bool(rec["feasible"]),
                         survey_rate_m2s=rec.get("survey_rate_m2s"), objective=rec.get("objective"),
@@ -706,7 +706,7 @@ class Controller:
                     ))
                     s.flush()
                 d.topologies_done = s.scalar(
-                    select(func.count(TopologyEvaluation.id)).where(TopologyEvaluation.design_id == design_id)
+                    select(func.count(EvaluationRow.id)).where(EvaluationRow.design_id == design_id)
                 )
                 d.budget = rec.get("budget") or d.budget
                 if rec.get("best_so_far_m2s") is not None:
@@ -727,7 +727,7 @@ class Controller:
 
     def _finish_design(self, design_id: int, status: str, error: str | None) -> None:
         with self._lock, self.db.write_session.begin() as s:
-            d = s.get(Design, design_id)
+            d = s.get(DesignRow, design_id)
             if d is None:
                 return
             if status == "succeeded" and d.design_json is None:
@@ -739,7 +739,7 @@ class Controller:
     # ---- fleet -------------------------------------------------------------------------
     def _solve(self, mission_id: int) -> None:
         with self.db.read_session() as s:
-            m = s.get(Mission, mission_id)
+            m = s.get(MissionRow, mission_id)
             if m is None or m.state != "solving_fleet":
                 return
             spec = MissionSpec.model_validate(m.spec)
@@ -758,7 +758,7 @@ class Controller:
         note = "; ".join(f"{d.mass_limit_kg:g} kg / {d.depth_m:g} m {d.status}: {d.error}" for d in failed)
         try:
             with self._lock, self.db.write_session.begin() as s:
-                m = s.get(Mission, mission_id)
+                m = s.get(MissionRow, mission_id)
                 if m.state != "solving_fleet":
                     if m.state == "cancelling":
                         m.state, m.finished_at = "cancelled", utcnow()
@@ -767,7 +767,7 @@ class Controller:
                     m.state = "failed"
                     m.reason = f"no feasible fleet: {error}" + (f" (designs missing: {note})" if note else "")
                 else:
-                    s.add(Fleet(mission_id=mission_id, solver_s=elapsed, **result))
+                    s.add(FleetRow(mission_id=mission_id, solver_s=elapsed, **result))
                     m.state = "succeeded"
                     m.reason = f"succeeded without {len(failed)} design(s): {note}" if failed else None
                 m.finished_at = utcnow()
@@ -776,7 +776,7 @@ class Controller:
         except Exception as exc:  # noqa: BLE001 - a fleet that cannot be stored fails this mission only
             log.exception("could not store the fleet of mission %s", mission_id)
             with self._lock, self.db.write_session.begin() as s:
-                m = s.get(Mission, mission_id)
+                m = s.get(MissionRow, mission_id)
                 if m.state == "solving_fleet":
                     m.state, m.finished_at = "failed", utcnow()
                     m.reason = f"could not store the fleet: {short_reason(exc)}"
@@ -828,7 +828,7 @@ def refine_keys(cells: list[tuple[PlannedTask, dict[str, Any], str]], k: int,
     return out
 
 
-def refine_inputs(m: Mission, d: Design) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
+def refine_inputs(m: MissionRow, d: DesignRow) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
     """The refine row `d`'s inputs within mission `m`: its search's design and, per comparable
     cell, its warm starts: the search's leaders of a cell it dominates, the search's best of
     a cell that dominates it."""
@@ -848,7 +848,7 @@ def refine_inputs(m: Mission, d: Design) -> tuple[dict[str, Any] | None, list[di
     return own, [donors[c] for c in sorted(donors)]
 
 
-def _store_best(d: Design, rec: dict[str, Any]) -> None:
+def _store_best(d: DesignRow, rec: dict[str, Any]) -> None:
     design = rec["design"]
     candidate = design.get("candidate") or {}
     d.design_json = design
@@ -862,7 +862,7 @@ def _store_best(d: Design, rec: dict[str, Any]) -> None:
     d.mass_kg = candidate.get("mass_kg")
 
 
-def candidate_of(d: Design) -> Any:
+def candidate_of(d: DesignRow) -> Any:
     """The fleet solver's Candidate for a stored design (id = the design id as text)."""
     from core.fleet.candidate import Candidate
 
@@ -872,8 +872,8 @@ def candidate_of(d: Design) -> Any:
     return Candidate.from_mapping(c)
 
 
-def solve_mission_fleet(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]]) -> dict[str, Any]:
-    """Fleet row fields: the heterogeneous fleet on the library and the Table II baseline."""
+def solve_mission_fleet(spec: MissionSpec, pairs: list[tuple[DesignTaskRow, DesignRow]]) -> dict[str, Any]:
+    """FleetRow row fields: the heterogeneous fleet on the library and the Table II baseline."""
     from core.fleet import solve_fleet
 
     library = [d for t, d in pairs if t.kind == "library"]
@@ -904,7 +904,7 @@ def solve_mission_fleet(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]
     }
 
 
-def homogeneous_rows(spec: MissionSpec, pairs: list[tuple[DesignTask, Design]]) -> list[dict[str, Any]]:
+def homogeneous_rows(spec: MissionSpec, pairs: list[tuple[DesignTaskRow, DesignRow]]) -> list[dict[str, Any]]:
     """Table II: for each N, N identical vehicles of the design made for fleet_mass/N at full depth."""
     from core.fleet import homogeneous_table
 

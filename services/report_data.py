@@ -6,15 +6,15 @@ from sqlalchemy.orm import Session
 
 from core.errors import InputError
 from core.report.data import DesignEntry, RunData
-from services.db.models import DesignTask, Mission, TopologyEvaluation
+from services.db.tables import DesignTaskRow, MissionRow, EvaluationRow
 
 
 def collect_run(session: Session, mission_id: int) -> RunData:
-    m = session.get(Mission, mission_id)
+    m = session.get(MissionRow, mission_id)
     if m is None:
         raise InputError("mission", f"no mission with id {mission_id}")
-    tasks = session.scalars(select(DesignTask).where(DesignTask.mission_id == mission_id)
-                            .order_by(DesignTask.id)).all()
+    tasks = session.scalars(select(DesignTaskRow).where(DesignTaskRow.mission_id == mission_id)
+                            .order_by(DesignTaskRow.id)).all()
     entries: list[DesignEntry] = []
     for t in tasks:
         d = t.design  # the library design: the refine stage's result when there is one
@@ -22,13 +22,13 @@ def collect_run(session: Session, mission_id: int) -> RunData:
         convergence: tuple[float | None, ...] = ()
         wall = 0.0
         if search is not None:  # the search's convergence; the wall time of both stages
-            evals = session.scalars(select(TopologyEvaluation).where(TopologyEvaluation.design_id == search.id)
-                                    .order_by(TopologyEvaluation.index)).all()
+            evals = session.scalars(select(EvaluationRow).where(EvaluationRow.design_id == search.id)
+                                    .order_by(EvaluationRow.index)).all()
             convergence = tuple(e.best_so_far_m2s for e in evals)
             wall = sum(e.wall_s for e in evals)
             if d is not None and d is not search:
                 wall += sum(e.wall_s for e in session.scalars(
-                    select(TopologyEvaluation).where(TopologyEvaluation.design_id == d.id)))
+                    select(EvaluationRow).where(EvaluationRow.design_id == d.id)))
         candidate = dict(d.candidate) if d is not None and d.candidate else None
         if candidate is not None:
             candidate["id"] = str(d.id)  # the fleet solver names designs by their database id

@@ -1,7 +1,7 @@
 """Ray task per design search, streaming one message per evaluated topology.
 
 `design_search` is a Ray streaming generator (a generator remote function). It
-runs `core.design.search.search` in a helper thread and relays its records, so
+runs `core.design.topology_search.search` in a helper thread and relays its records, so
 the task's own thread stays free to receive Ray's cancellation: `ray.cancel`
 interrupts the relay loop, which sets the `should_stop` flag that the search
 polls between topologies and inside the NLopt callbacks, then waits for the
@@ -105,7 +105,7 @@ def search_messages(
     render: bool = True,
 ) -> Iterator[dict[str, Any]]:
     """The message stream of one design search (the body of the Ray task)."""
-    from core.design.search import no_design_reason, search
+    from core.design.topology_search import no_design_reason, search
     from core.errors import InfeasibleError
     from core.mission.spec import Mission
 
@@ -177,7 +177,7 @@ def refine_messages(
     each {"mass_limit_kg", "depth_m", "leaders": [design JSON]}. The floors are the
     controller's, after every cell is refined."""
     from core.design.dominance import Cell, Donor, refine
-    from core.design.problem import DesignTask
+    from core.design.topology_problem import DesignTask
     from core.mission.spec import Mission
 
     mission = Mission.model_validate(mission_spec)

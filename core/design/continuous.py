@@ -1,7 +1,7 @@
 """Continuous optimisation of one topology: NLopt LD_SLSQP on scaled θ (docs/model.md §Optimiser).
 
 The problem (eq. 14 with trims, t_survey ≥ 0, m ≤ m_max and fit) is
-`core.design.problem.TopologyProblem`; the guarded driver is
+`core.design.topology_problem.TopologyProblem`; the guarded driver is
 `core.design.slsqp.minimize`. After NLopt returns, feasibility is re-checked
 from scratch at the returned θ (a positive NLopt code is not proof).
 """
@@ -15,7 +15,7 @@ import nlopt
 import numpy as np
 
 from core.design.initial import initial_theta
-from core.design.problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
+from core.design.topology_problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
 from core.design.slsqp import Evaluation, minimize, violation
 from core.grammar import Design
 
@@ -32,7 +32,7 @@ class ContinuousResult:
 
     objective: float | None  # eq. (14) in m²/s at θ (None if never evaluated)
     feasible: bool
-    max_violation: float  # scaled units (see core.design.problem)
+    max_violation: float  # scaled units (see core.design.topology_problem)
     iterations: int  # evaluations with gradient (≈ SLSQP iterations)
     evaluations: int
     nlopt_code: int

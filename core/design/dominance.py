@@ -29,9 +29,9 @@ from typing import Any, Callable, Iterator
 
 from core.design.continuous import optimize_topology
 from core.design.local import local_search
-from core.design.problem import DesignTask
+from core.design.topology_problem import DesignTask
 from core.design.records import TopologyRecord
-from core.design.search import design_json
+from core.design.topology_search import design_json
 from core.errors import AuvfleetError
 from core.grammar import Design
 

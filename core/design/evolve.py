@@ -28,7 +28,7 @@ import numpy as np
 
 from core.catalog import Catalog
 from core.design.initial import initial_theta
-from core.design.problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
+from core.design.topology_problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
 from core.design.slsqp import violation
 from core.grammar import Design, sample_design
 from core.grammar.edits import Realised, edit

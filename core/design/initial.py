@@ -17,7 +17,7 @@ import math
 import numpy as np
 import torch
 
-from core.design.problem import TopologyProblem
+from core.design.topology_problem import TopologyProblem
 from core.mission.energy import WH_TO_J
 from core.sim.thruster import check_power_model, thruster_power_model
 

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from core.catalog import Catalog, load_catalog
-from core.design.problem import DTYPE, DesignTask, TopologyProblem
+from core.design.topology_problem import DTYPE, DesignTask, TopologyProblem
 from core.design.slsqp import Evaluation, minimize
 from core.grammar import derive
 from core.mission.energy import MissionConstants

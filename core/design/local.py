@@ -17,9 +17,9 @@ from typing import Any, Callable, Iterator
 
 from core.design.continuous import optimize_topology
 from core.design.evolve import Proposal, start_thetas
-from core.design.problem import DesignTask, TopologyProblem
+from core.design.topology_problem import DesignTask, TopologyProblem
 from core.design.records import TopologyRecord
-from core.design.search import design_json
+from core.design.topology_search import design_json
 from core.errors import AuvfleetError
 from core.grammar import Design
 from core.grammar.edits import neighbours

@@ -4,7 +4,7 @@ Jacobian (core/sim/native/design_eval.hpp; docs/model.md §Optimiser).
 `native_spec(problem)` flattens what is fixed for one topology and one task (the chain, the
 mesh template, the rings, the packing order, the thruster rows, the physics preset and the
 mission constants) into the dict `_native.DesignEvaluator` is built from, once per topology.
-The torch model of core/design/problem.py stays the reference: tests/design/test_native_eval.py
+The torch model of core/design/topology_problem.py stays the reference: tests/design/test_native_eval.py
 compares values and Jacobians on random topologies under both presets.
 """
 from __future__ import annotations
@@ -20,7 +20,7 @@ from core.sim import _native, thruster
 from core.sim.resistance import RE_MIN, resistance_params, uses_resistance
 
 if TYPE_CHECKING:
-    from core.design.problem import TopologyProblem
+    from core.design.topology_problem import TopologyProblem
 
 KIND = {"nose": 0, "hull": 1, "tail": 2}
 MAX_PARAMETERS = 128  # the extension's largest dual-number capacity
@@ -30,7 +30,7 @@ SOFTPLUS_BETA, SOFTPLUS_THRESHOLD = 1e4, 20.0  # core.geometry.vehicle's cap-rad
 def native_spec(prob: TopologyProblem, objective: dict[str, float]) -> dict[str, Any]:
     """The `_native.DesignEvaluator` spec of a `TopologyProblem` (see design_bindings.cpp);
     `objective`: eq. (14)'s constants and the rows' scales (lambda, tau_s, objective_scale,
-    bg_min_fraction: core.design.problem's)."""
+    bg_min_fraction: core.design.topology_problem's)."""
     task, cat, topo, idx = prob.task, prob.catalog, prob.topology, prob.index
     phys, c = task.physics, task.constants
     kinds = [s.kind for s in topo.segments]

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from core.constants import DAY_S
 from core.errors import InputError
 from core.fleet.candidate import Candidate
 from core.fleet.closed_form import sorties_for_area, time_for_area
@@ -20,7 +21,6 @@ from core.fleet.demand import DEPTH_TOL_M, as_bins
 from core.fleet.problem import MASS_RTOL
 from core.mission.spec import DepthBin
 
-DAY_S = 86400.0
 
 
 @dataclass(frozen=True)

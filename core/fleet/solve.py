@@ -8,13 +8,13 @@ from typing import Any
 
 import numpy as np
 
+from core.constants import DAY_S
 from core.fleet.candidate import Candidate
 from core.fleet.problem import Excluded, build_problem
 from core.fleet.schedule import VehicleSchedule, fill_deepest_first, vehicle_schedules
 from core.fleet.search import REL_GAP, SearchStats, minimal_time
 from core.mission.spec import DepthBin
 
-DAY_S = 86400.0
 
 
 @dataclass(frozen=True)

@@ -83,7 +83,7 @@ def theta_value(theta: Theta, name: str, *, positive: bool = False) -> torch.Ten
     """θ[name] as a float64 tensor (keeps autograd); missing, non-finite or (if
     `positive`) non-positive values raise InputError naming the entry.
 
-    A value is a scalar, or a 1-D batch of R copies (core.design.problem uses R
+    A value is a scalar, or a 1-D batch of R copies (core.design.topology_problem uses R
     identical copies to get R gradient rows from one reverse pass)."""
     if name not in theta:
         raise InputError(name, "missing from θ")

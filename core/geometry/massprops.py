@@ -19,7 +19,7 @@ m_f = 4/3 π ρ a b², I_f = 4/15 π ρ a b² (a² + b²).
 All functions take torch tensors or float64 NumPy arrays and return float64
 torch tensors (differentiable). Leading batch dimensions broadcast: the
 optimiser evaluates R identical copies at once to get R gradient rows from one
-reverse pass (core.design.problem).
+reverse pass (core.design.topology_problem).
 """
 from __future__ import annotations
 

@@ -210,7 +210,7 @@ def assemble(
     total_length = torch.stack(lengths, -1).sum(-1)
     max_diameter = 2.0 * torch.stack(radii, -1).amax(-1)
     diameter_smooth = 2.0 * smooth_amax(radii)  # max_diameter without its kinks (for constraints)
-    batch = total_length.shape  # () or (R,): R identical copies (see core.design.problem)
+    batch = total_length.shape  # () or (R,): R identical copies (see core.design.topology_problem)
     zero = torch.zeros(batch, dtype=DTYPE)
     one = torch.ones(batch, dtype=DTYPE)
     hull = [s for s in range(S) if kinds[s] == "hull"]

@@ -13,7 +13,7 @@ from core.grammar.derivation import Builder, Step, check_complete
 from core.grammar.errors import GrammarError
 from core.grammar.graph import DesignGraph, Edge, Node
 from core.grammar.rules import EDGE_KINDS, Grammar, default_grammar, load_grammar
-from core.grammar.topology import hull_topology
+from core.grammar.read_topology import hull_topology
 
 JSON_FORMAT = "auvfleet.design/1"
 

@@ -29,6 +29,7 @@ from pydantic import (
     field_validator,
 )
 
+from core.constants import MAX_DEPTH_M
 from core.errors import InputError
 
 # Relative tolerance when comparing depths and area totals given in the file.
@@ -98,7 +99,6 @@ class Range:
 
 
 # The allowed ranges (documented in docs/service.md, "Mission limits").
-MAX_DEPTH_M = 11000.0  # the deepest ocean (Challenger Deep, about 10 935 m)
 DEPTH = Range(0, MAX_DEPTH_M, "m")
 DEEP_DEPTH = Range(0, MAX_DEPTH_M, "m", lo_open=True)
 DENSITY = Range(900, 1100, "kg/m³")

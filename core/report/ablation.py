@@ -56,7 +56,7 @@ def variants(catalog: Catalog | None = None) -> list[Variant]:
 def _cell(args: tuple[Any, float, float, int, Physics, Catalog]) -> dict | None:
     import torch
 
-    from core.design.search import best_design
+    from core.design.topology_search import best_design
 
     torch.set_num_threads(1)
     mission, mass, depth, topologies, physics, catalog = args

@@ -12,7 +12,7 @@ the deepest cell (greatest depth; ties: the heaviest), then farthest-point sampl
 ascending, until `count` cells; then every cell of a fleet design is added.
 
 Seeds: each cell is searched with the mission's seed policy, SeedSequence([seed,
-mass limit in g, depth in mm]) (core.design.search.search_seed). With the mission's
+mass limit in g, depth in mm]) (core.design.topology_search.search_seed). With the mission's
 own seed (the default) the k× search draws the 1× search's topologies first, so it
 is exactly the search a k× default budget would run: its result can only be better
 (up to evaluator round-off), and the best after the first 1× topologies re-runs the
@@ -280,7 +280,7 @@ def _search_cell(args: tuple[dict, float, float, int, int, int]) -> dict[str, An
     """One k× search; the best design after the first `base` topologies and at the end."""
     import torch
 
-    from core.design.search import search
+    from core.design.topology_search import search
 
     torch.set_num_threads(1)
     spec, mass, depth, topologies, base, seed = args

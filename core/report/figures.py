@@ -10,12 +10,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from core.constants import DAY_S
 from core.report import paper  # noqa: E402
 from core.report.data import DesignEntry, RunData  # noqa: E402
 from core.report.names import cell_name  # noqa: E402
 from core.report.render import _np, draw_side  # noqa: E402
 
-DAY_S = 86400.0
 
 
 def design_vehicle(entry: DesignEntry):

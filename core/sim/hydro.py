@@ -74,7 +74,7 @@ class NativeTermsCopies(torch.autograd.Function):
 
     The kernel is evaluated once (row 0); backward contracts each row's incoming
     gradient with the same Jacobians. One reverse pass through a graph carrying R
-    copies thus yields R independent gradient rows (core.design.problem)."""
+    copies thus yields R independent gradient rows (core.design.topology_problem)."""
 
     @staticmethod
     def forward(ctx: Any, vertices: Tensor, cg: Tensor, nu: np.ndarray, rho: float,

@@ -5,9 +5,9 @@ import os
 import sys
 from typing import Any
 
+from core.constants import DAY_S
 from core.errors import AuvfleetError
 
-DAY_S = 86_400.0
 
 
 def default_server() -> str:

@@ -13,7 +13,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from core.design.search import no_design_reason, search
+from core.design.topology_search import no_design_reason, search
 from core.errors import InfeasibleError, InputError
 from core.mission.spec import load_mission
 
@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
 
 def render_best(best: dict, path: str, mass: float, depth: float) -> Path:
     """The design drawn as in the paper's Fig. 3, its survey rate in the title."""
-    from core.design.problem import OPTIMISATION_MESH
+    from core.design.topology_problem import OPTIMISATION_MESH
     from core.grammar import Design
     from core.report.render import render_design
 

@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from core.constants import MAX_DEPTH_M
 from core.errors import InputError
 
 DEFAULT_DEPTH_M = 100.0
@@ -45,9 +46,9 @@ def depth_of(data: Any, override: float | None) -> float:
                     depth = float(holder["depth_m"])
                     break
     if not (math.isfinite(depth) and depth > 0):
-        raise InputError("depth_m", f"must be > 0 m (allowed range (0, 11000] m), got {depth:g}")
-    if depth > 11000:
-        raise InputError("depth_m", f"must be ≤ 11000 m (allowed range (0, 11000] m), got {depth:g}")
+        raise InputError("depth_m", f"must be > 0 m (allowed range (0, {MAX_DEPTH_M:g}] m), got {depth:g}")
+    if depth > MAX_DEPTH_M:
+        raise InputError("depth_m", f"must be ≤ {MAX_DEPTH_M:g} m (allowed range (0, {MAX_DEPTH_M:g}] m), got {depth:g}")
     return depth
 
 

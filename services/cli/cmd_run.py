@@ -35,7 +35,7 @@ def run(args) -> int:  # noqa: ANN001
     from services.db import repository as repo
     from services.db.engine import open_database
     from services.db.migrate import upgrade
-    from services.db.models import Mission
+    from services.db.tables import MissionRow
     from services.ray_runtime import shutdown_ray
     from services.settings import Settings
 
@@ -51,8 +51,8 @@ def run(args) -> int:  # noqa: ANN001
     controller.start(background=False)
     digest = spec_hash(mission.model_dump(mode="json"))
     with db.read_session() as s:
-        unfinished = s.scalars(select(Mission.id).where(
-            Mission.spec_hash == digest, Mission.state.in_(ACTIVE_STATES)).order_by(Mission.id)).first()
+        unfinished = s.scalars(select(MissionRow.id).where(
+            MissionRow.spec_hash == digest, MissionRow.state.in_(ACTIVE_STATES)).order_by(MissionRow.id)).first()
     mission_id = unfinished if unfinished is not None else controller.submit(mission)[0]
     print(f"mission {mission_id} ({'resumed' if unfinished else 'new'}), database {settings.database_url}",
           file=sys.stderr)

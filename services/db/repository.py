@@ -11,14 +11,14 @@ from typing import Any
 from sqlalchemy import Select, func, select
 from sqlalchemy.orm import Session
 
-from .models import Design, DesignTask, Fleet, Mission, TopologyEvaluation
+from .tables import DesignRow, DesignTaskRow, FleetRow, MissionRow, EvaluationRow
 
 
 def _iso(t: datetime | None) -> str | None:
     return None if t is None else t.isoformat() + "Z"
 
 
-def mission_summary(m: Mission) -> dict[str, Any]:
+def mission_summary(m: MissionRow) -> dict[str, Any]:
     return {
         "id": m.id,
         "name": m.name,
@@ -35,23 +35,23 @@ def mission_summary(m: Mission) -> dict[str, Any]:
     }
 
 
-def get_mission(session: Session, mission_id: int) -> Mission | None:
-    return session.get(Mission, mission_id)
+def get_mission(session: Session, mission_id: int) -> MissionRow | None:
+    return session.get(MissionRow, mission_id)
 
 
-def find_by_idempotency_key(session: Session, key: str) -> Mission | None:
-    return session.scalars(select(Mission).where(Mission.idempotency_key == key)).first()
+def find_by_idempotency_key(session: Session, key: str) -> MissionRow | None:
+    return session.scalars(select(MissionRow).where(MissionRow.idempotency_key == key)).first()
 
 
 def list_missions(
     session: Session, *, state: str | None, cursor: int | None, limit: int
 ) -> tuple[list[dict[str, Any]], int | None]:
     """Newest first; keyset pagination on the id (`cursor` = last id of the previous page)."""
-    query: Select[tuple[Mission]] = select(Mission).order_by(Mission.id.desc()).limit(limit + 1)
+    query: Select[tuple[MissionRow]] = select(MissionRow).order_by(MissionRow.id.desc()).limit(limit + 1)
     if state is not None:
-        query = query.where(Mission.state == state)
+        query = query.where(MissionRow.state == state)
     if cursor is not None:
-        query = query.where(Mission.id < cursor)
+        query = query.where(MissionRow.id < cursor)
     rows = list(session.scalars(query))
     more = len(rows) > limit
     rows = rows[:limit]
@@ -64,12 +64,12 @@ def _eval_stats(session: Session, design_ids: list[int]) -> dict[int, tuple[int,
         return {}
     rows = session.execute(
         select(
-            TopologyEvaluation.design_id,
-            func.count(TopologyEvaluation.id),
-            func.avg(TopologyEvaluation.wall_s),
+            EvaluationRow.design_id,
+            func.count(EvaluationRow.id),
+            func.avg(EvaluationRow.wall_s),
         )
-        .where(TopologyEvaluation.design_id.in_(design_ids))
-        .group_by(TopologyEvaluation.design_id)
+        .where(EvaluationRow.design_id.in_(design_ids))
+        .group_by(EvaluationRow.design_id)
     ).all()
     return {d: (int(n), float(w or 0.0)) for d, n, w in rows}
 
@@ -77,9 +77,9 @@ def _eval_stats(session: Session, design_ids: list[int]) -> dict[int, tuple[int,
 FINISHED = ("succeeded", "infeasible", "failed", "cancelled")
 
 
-def task_progress(t: DesignTask, d: Design | None, stats: dict[int, tuple[int, float]],
+def task_progress(t: DesignTaskRow, d: DesignRow | None, stats: dict[int, tuple[int, float]],
                   default_budget: int, fallback_wall_s: float | None,
-                  search: Design | None = None) -> dict[str, Any]:
+                  search: DesignRow | None = None) -> dict[str, Any]:
     """A task's progress over its stages: the search, then (with `search`) the refine row `d`.
     Until the search is finished the status is the search's; topologies count both stages."""
     searching = search is not None and search.status not in FINISHED
@@ -115,11 +115,11 @@ def task_progress(t: DesignTask, d: Design | None, stats: dict[int, tuple[int, f
     }
 
 
-def mission_detail(session: Session, m: Mission, parallelism: int = 1) -> dict[str, Any]:
+def mission_detail(session: Session, m: MissionRow, parallelism: int = 1) -> dict[str, Any]:
     """State plus per-design progress and an ETA (remaining topologies × mean time / CPUs)."""
     tasks = list(m.tasks)
     design_ids = sorted({i for t in tasks for i in (t.design_id, t.search_design_id) if i is not None})
-    designs = {d.id: d for d in session.scalars(select(Design).where(Design.id.in_(design_ids)))}
+    designs = {d.id: d for d in session.scalars(select(DesignRow).where(DesignRow.id.in_(design_ids)))}
     stats = _eval_stats(session, design_ids)
     walls = [w for n, w in stats.values() if n > 0 and w > 0]
     fallback = sum(walls) / len(walls) if walls else None
@@ -168,12 +168,12 @@ def artifact_flags(session: Session, design_ids: list[int]) -> dict[int, tuple[b
     if not design_ids:
         return {}
     rows = session.execute(
-        select(Design.id, Design.mesh_stl.is_not(None), Design.image_png.is_not(None)).where(Design.id.in_(design_ids))
+        select(DesignRow.id, DesignRow.mesh_stl.is_not(None), DesignRow.image_png.is_not(None)).where(DesignRow.id.in_(design_ids))
     ).all()
     return {i: (bool(m), bool(p)) for i, m, p in rows}
 
 
-def design_summary(d: Design, flags: dict[int, tuple[bool, bool]] | None = None) -> dict[str, Any]:
+def design_summary(d: DesignRow, flags: dict[int, tuple[bool, bool]] | None = None) -> dict[str, Any]:
     has_mesh, has_image = (flags or {}).get(d.id, (False, False))
     return {
         "id": d.id,
@@ -201,10 +201,10 @@ def design_summary(d: Design, flags: dict[int, tuple[bool, bool]] | None = None)
     }
 
 
-def design_detail(session: Session, d: Design) -> dict[str, Any]:
+def design_detail(session: Session, d: DesignRow) -> dict[str, Any]:
     out = design_summary(d, artifact_flags(session, [d.id]))
     evals = session.scalars(
-        select(TopologyEvaluation).where(TopologyEvaluation.design_id == d.id).order_by(TopologyEvaluation.index)
+        select(EvaluationRow).where(EvaluationRow.design_id == d.id).order_by(EvaluationRow.index)
     )
     out.update(
         {
@@ -236,7 +236,7 @@ def design_detail(session: Session, d: Design) -> dict[str, Any]:
     return out
 
 
-def mission_designs(session: Session, m: Mission) -> list[dict[str, Any]]:
+def mission_designs(session: Session, m: MissionRow) -> list[dict[str, Any]]:
     flags = artifact_flags(session, [t.design_id for t in m.tasks if t.design_id is not None])
     out = []
     for t in m.tasks:
@@ -252,11 +252,11 @@ def mission_designs(session: Session, m: Mission) -> list[dict[str, Any]]:
 
 
 SORTABLE = {
-    "id": Design.id,
-    "mass_limit_kg": Design.mass_limit_kg,
-    "depth_m": Design.depth_m,
-    "survey_rate_m2s": Design.survey_rate_m2s,
-    "mass_kg": Design.mass_kg,
+    "id": DesignRow.id,
+    "mass_limit_kg": DesignRow.mass_limit_kg,
+    "depth_m": DesignRow.depth_m,
+    "survey_rate_m2s": DesignRow.survey_rate_m2s,
+    "mass_kg": DesignRow.mass_kg,
 }
 
 
@@ -275,13 +275,13 @@ def query_designs(
     limit: int = 50,
 ) -> tuple[list[dict[str, Any]], int]:
     """The design library filtered by mass limit, depth rating and survey-rate ranges."""
-    query = select(Design)
+    query = select(DesignRow)
     if status is not None:
-        query = query.where(Design.status == status)
+        query = query.where(DesignRow.status == status)
     for column, lo, hi in (
-        (Design.mass_limit_kg, mass_min, mass_max),
-        (Design.depth_m, depth_min, depth_max),
-        (Design.survey_rate_m2s, rate_min, rate_max),
+        (DesignRow.mass_limit_kg, mass_min, mass_max),
+        (DesignRow.depth_m, depth_min, depth_max),
+        (DesignRow.survey_rate_m2s, rate_min, rate_max),
     ):
         if lo is not None:
             query = query.where(column >= lo)
@@ -290,17 +290,17 @@ def query_designs(
     total = session.scalar(select(func.count()).select_from(query.subquery())) or 0
     descending = sort.startswith("-")
     column = SORTABLE[sort.lstrip("-")]
-    order = (column.desc(), Design.id.desc()) if descending else (column.asc(), Design.id.asc())
+    order = (column.desc(), DesignRow.id.desc()) if descending else (column.asc(), DesignRow.id.asc())
     rows = list(session.scalars(query.order_by(*order).offset(offset).limit(limit)))
     flags = artifact_flags(session, [d.id for d in rows])
     return [design_summary(d, flags) for d in rows], int(total)
 
 
-def get_design(session: Session, design_id: int) -> Design | None:
-    return session.get(Design, design_id)
+def get_design(session: Session, design_id: int) -> DesignRow | None:
+    return session.get(DesignRow, design_id)
 
 
-def fleet_detail(f: Fleet) -> dict[str, Any]:
+def fleet_detail(f: FleetRow) -> dict[str, Any]:
     return {
         "mission_id": f.mission_id,
         "mission_time_s": f.mission_time_s,

@@ -10,8 +10,8 @@ import pytest
 
 from core.design.dominance import (Cell, Donor, best_floor, dominated, feasible_floor, inherited, refine, top_k,
                                    violations, warm_starts)
-from core.design.problem import DesignTask
-from core.design.search import best_design
+from core.design.topology_problem import DesignTask
+from core.design.topology_search import best_design
 from core.mission import load_mission
 
 

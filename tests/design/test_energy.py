@@ -221,7 +221,7 @@ def test_bad_power_model_names_the_field():
 
 def test_initial_theta_follows_the_power_model(fig2, catalog):
     from core.design.initial import initial_theta
-    from core.design.problem import DesignTask, TopologyProblem
+    from core.design.topology_problem import DesignTask, TopologyProblem
 
     prob = TopologyProblem(fig2, DesignTask(500.0, 600.0, catalog=catalog))
     default = initial_theta(prob)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from core.design.evolve import EvolveProposer, Proposal, inherited_theta, start_thetas
-from core.design.problem import DesignTask, TopologyProblem
-from core.design.search import search
+from core.design.topology_problem import DesignTask, TopologyProblem
+from core.design.topology_search import search
 from core.errors import InputError
 from core.grammar import Design, derive, sample_design
 from core.grammar.edits import OPERATORS, edit, read_layout, realise

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.design.problem import DesignTask, TopologyProblem
+from core.design.topology_problem import DesignTask, TopologyProblem
 from core.errors import InputError
 
 

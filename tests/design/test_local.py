@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from core.design.local import local_search
-from core.design.problem import DesignTask
-from core.design.search import best_design
+from core.design.topology_problem import DesignTask
+from core.design.topology_search import best_design
 from core.grammar import Design, sample_design
 from core.grammar.edits import edit, neighbours
 from core.mission import load_mission

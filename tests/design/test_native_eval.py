@@ -1,5 +1,5 @@
 """The native design evaluation (core/design/native.py, core/sim/native/design_eval.hpp) against
-the torch reference model of core/design/problem.py: values and Jacobians of every row on 50
+the torch reference model of core/design/topology_problem.py: values and Jacobians of every row on 50
 seeded random topologies under both physics presets, plus finite differences and bad input."""
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 from core.design.continuous import optimize_topology
 from core.design.native import native_spec
-from core.design.problem import NATIVE_OBJECTIVE, DesignTask, TopologyProblem
+from core.design.topology_problem import NATIVE_OBJECTIVE, DesignTask, TopologyProblem
 from core.errors import InputError
 from core.grammar import sample_design
 from core.physics import ENGINEERING, PAPER

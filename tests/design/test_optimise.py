@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from core.design.continuous import optimize_topology
-from core.design.problem import BG_MIN_FRACTION, DesignTask, TopologyProblem
+from core.design.topology_problem import BG_MIN_FRACTION, DesignTask, TopologyProblem
 from core.sim import reference
 from core.sim.body import G_STANDARD
 from core.sim.trim import check_trim

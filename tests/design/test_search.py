@@ -7,8 +7,8 @@ import math
 import pytest
 
 from core.design.continuous import optimize_topology
-from core.design.problem import DesignTask
-from core.design.search import best_design, search
+from core.design.topology_problem import DesignTask
+from core.design.topology_search import best_design, search
 from core.errors import InfeasibleError, InputError
 from core.fleet.candidate import Candidate
 from core.mission import mission_from_dict

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from core.design.problem import DesignTask, TopologyProblem
+from core.design.topology_problem import DesignTask, TopologyProblem
 from core.sim import _native
 from core.sim import reference
 from core.sim.hydro import hydro_wrench

@@ -16,7 +16,7 @@ import pytest
 import torch
 
 from core.design.continuous import optimize_topology
-from core.design.problem import DesignTask, TopologyProblem
+from core.design.topology_problem import DesignTask, TopologyProblem
 from core.physics import ENGINEERING
 from core.sim import _native, reference
 from core.sim.body import G_STANDARD, RigidBody
@@ -30,7 +30,7 @@ def optimised(fig2, catalog):
     prob = TopologyProblem(fig2, task)
     with torch.no_grad():
         v = prob.vehicle(res.theta)
-    # what TopologyProblem.rigid_body must return under a preset (core/design/problem.py)
+    # what TopologyProblem.rigid_body must return under a preset (core/design/topology_problem.py)
     body = RigidBody.from_vehicle(v, rho=task.constants.rho, g=task.g, hydro=ENGINEERING.hydro,
                                   thruster_diameters=prob.thruster_diameters)
     return prob, res, body

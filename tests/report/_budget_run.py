@@ -4,7 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from core.design.search import best_design
+from core.design.topology_search import best_design
 from core.errors import InfeasibleError
 from core.fleet import homogeneous_table, solve_fleet
 from core.mission.spec import mission_from_dict

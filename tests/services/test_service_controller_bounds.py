@@ -24,7 +24,7 @@ from services.controller import FAILING_AFTER_STEPS, Controller, plan_size, plan
 from services.db import repository as repo
 from services.db.engine import open_database
 from services.db.migrate import upgrade
-from services.db.models import Design, DesignTask, Mission
+from services.db.tables import DesignRow, DesignTaskRow, MissionRow
 from services.settings import Settings
 
 pytestmark = pytest.mark.timeout(400)
@@ -83,15 +83,15 @@ def _insert(controller: Controller, spec: dict) -> int:
     """A queued mission written straight into the database, bypassing the API's validation
     (as an old or corrupted row would be)."""
     with controller.db.write_session.begin() as s:
-        row = Mission(name=spec["name"], spec=spec, spec_hash=spec_hash(spec), state="queued")
+        row = MissionRow(name=spec["name"], spec=spec, spec_hash=spec_hash(spec), state="queued")
         s.add(row)
         s.flush()
         return row.id
 
 
-def _mission(controller: Controller, mission_id: int) -> Mission:
+def _mission(controller: Controller, mission_id: int) -> MissionRow:
     with controller.db.read_session() as s:
-        return s.get(Mission, mission_id)
+        return s.get(MissionRow, mission_id)
 
 
 def _count(controller: Controller, query) -> int:  # noqa: ANN001
@@ -116,7 +116,7 @@ def test_an_unplannable_mission_fails_alone_and_the_other_succeeds(tmp_path, tin
     assert len(bad.reason) <= 300 and "\n" not in bad.reason and "INSERT" not in bad.reason
     assert _mission(controller, normal_id).state == "running"
     assert controller.consecutive_failures == 0 and controller.last_error is None
-    assert _count(controller, select(func.count(DesignTask.id)).where(DesignTask.mission_id == huge_id)) == 0
+    assert _count(controller, select(func.count(DesignTaskRow.id)).where(DesignTaskRow.mission_id == huge_id)) == 0
 
     assert controller.run_until_done(normal_id, timeout_s=300) == "succeeded"
     assert len(task.submitted) == 4  # the normal mission's 2 × 2 grid, nothing of the bad one
@@ -143,8 +143,8 @@ def test_a_mission_of_ten_thousand_cells_never_reaches_ray(tmp_path, tiny_task):
     assert m.state == "failed"
     assert m.reason == "the mission needs 10000 design searches; at most 200 are allowed per mission"
     assert task.submitted == []
-    assert _count(controller, select(func.count(Design.id))) == 0
-    assert _count(controller, select(func.count(DesignTask.id))) == 0
+    assert _count(controller, select(func.count(DesignRow.id))) == 0
+    assert _count(controller, select(func.count(DesignTaskRow.id))) == 0
     controller.db.dispose()
 
 
@@ -178,8 +178,8 @@ def test_dispatch_and_stream_threads_stay_bounded_on_a_100_cell_mission(tmp_path
     def sample() -> None:
         py, ost = _threads()
         with controller.db.read_session() as s:
-            statuses = dict(s.execute(select(Design.status, func.count(Design.id)).group_by(Design.status)).all())
-            detail = repo.mission_detail(s, s.get(Mission, big_id), controller.parallelism)
+            statuses = dict(s.execute(select(DesignRow.status, func.count(DesignRow.id)).group_by(DesignRow.status)).all())
+            detail = repo.mission_detail(s, s.get(MissionRow, big_id), controller.parallelism)
         samples.append({"py": py, "os": ost, "streams": len(controller._streams),
                         "running": statuses.get("running", 0), "pending": statuses.get("pending", 0),
                         "shown": [d["status"] for d in detail["progress"]["designs"]]})
@@ -211,7 +211,7 @@ def test_a_fleet_that_cannot_be_stored_fails_its_mission_only(tmp_path, tiny_tas
     db = open_database(settings.database_url)
     upgrade(db)
 
-    def solver(spec, pairs):  # noqa: ANN001, ANN202 - a result the Fleet table cannot hold for "bad"
+    def solver(spec, pairs):  # noqa: ANN001, ANN202 - a result the FleetRow table cannot hold for "bad"
         return {**FLEET, "no_such_column": 1} if spec.name == "bad" else FLEET
 
     controller = Controller(db, settings, task=task, solver=solver)
@@ -242,7 +242,7 @@ def test_cancelling_a_mission_cancels_its_waiting_designs_without_launching_them
         gate.unlink(missing_ok=True)
     assert len(task.submitted) == controller.capacity, "a waiting design was launched after the cancel"
     with controller.db.read_session() as s:
-        assert set(s.scalars(select(Design.status))) == {"cancelled"}
+        assert set(s.scalars(select(DesignRow.status))) == {"cancelled"}
     assert not controller._streams
     controller.db.dispose()
 
@@ -272,7 +272,7 @@ def test_a_mission_cancelled_while_being_planned_ends_cancelled(tmp_path, tiny_t
     assert controller.cancel_result == ["cancelled"], "cancel could not run while the plan was computed"
     m = _mission(controller, mission_id)
     assert m.state == "cancelled" and m.reason == "cancelled before it started"
-    assert _count(controller, select(func.count(DesignTask.id))) == 0 and task.submitted == []
+    assert _count(controller, select(func.count(DesignTaskRow.id))) == 0 and task.submitted == []
     db.dispose()
 
 
@@ -283,8 +283,8 @@ def test_two_missions_planned_in_one_step_share_the_design_rows(tmp_path, tiny_t
     b, _ = controller.submit(tiny_mission("b", homogeneous_counts=[], fleet_mass_kg=5000))
     controller.step()
     with controller.db.read_session() as s:
-        tasks = s.execute(select(DesignTask.mission_id, DesignTask.design_id, DesignTask.search_design_id)).all()
-        stages = dict(s.execute(select(Design.stage, func.count(Design.id)).group_by(Design.stage)).all())
+        tasks = s.execute(select(DesignTaskRow.mission_id, DesignTaskRow.design_id, DesignTaskRow.search_design_id)).all()
+        stages = dict(s.execute(select(DesignRow.stage, func.count(DesignRow.id)).group_by(DesignRow.stage)).all())
         assert stages == {"search": 4, "refine": 4}  # one search and one refine row per cell, shared
     assert sorted(row[1:] for row in tasks if row[0] == a) == sorted(row[1:] for row in tasks if row[0] == b)
     assert controller.run_until_done(b, timeout_s=300) == "succeeded"

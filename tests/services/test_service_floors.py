@@ -5,11 +5,11 @@ a second pass changes nothing."""
 from __future__ import annotations
 
 from services.controller import Controller
-from services.db.models import Design, DesignTask, Mission
+from services.db.tables import DesignRow, DesignTaskRow, MissionRow
 
 
-def _row(mass: float, depth: float, rate: float | None, status: str = "succeeded", rated: float | None = None) -> Design:
-    d = Design(mass_limit_kg=mass, depth_m=depth, stage="refine", status=status, cache_key=f"{mass}/{depth}")
+def _row(mass: float, depth: float, rate: float | None, status: str = "succeeded", rated: float | None = None) -> DesignRow:
+    d = DesignRow(mass_limit_kg=mass, depth_m=depth, stage="refine", status=status, cache_key=f"{mass}/{depth}")
     if rate is not None:
         cand = {"sortie_rate_m2s": rate, "survey_rate_m2s": 2 * rate, "mass_kg": 0.9 * mass,
                 "depth_m": rated if rated is not None else depth}
@@ -19,12 +19,12 @@ def _row(mass: float, depth: float, rate: float | None, status: str = "succeeded
     return d
 
 
-def _mission(rows: list[Design]) -> Mission:
-    m = Mission(name="floors", spec={}, spec_hash="x", state="refining")
+def _mission(rows: list[DesignRow]) -> MissionRow:
+    m = MissionRow(name="floors", spec={}, spec_hash="x", state="refining")
     for d in rows:
-        search = Design(mass_limit_kg=d.mass_limit_kg, depth_m=d.depth_m, stage="search", status="succeeded",
+        search = DesignRow(mass_limit_kg=d.mass_limit_kg, depth_m=d.depth_m, stage="search", status="succeeded",
                         cache_key=f"s{d.cache_key}")
-        m.tasks.append(DesignTask(kind="library", mass_limit_kg=d.mass_limit_kg, depth_m=d.depth_m,
+        m.tasks.append(DesignTaskRow(kind="library", mass_limit_kg=d.mass_limit_kg, depth_m=d.depth_m,
                                   design=d, search_design=search))
     return m
 

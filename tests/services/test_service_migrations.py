@@ -7,7 +7,7 @@ from sqlalchemy import inspect
 
 from services.db.engine import open_database
 from services.db.migrate import current_revision, downgrade, head_revision, upgrade
-from services.db.models import Base
+from services.db.tables import Base
 
 TABLES = {"missions", "designs", "design_tasks", "topology_evaluations", "fleets"}
 

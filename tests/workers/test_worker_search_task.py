@@ -30,7 +30,7 @@ def _cpu_ticks(pid: int) -> int | None:
 
 
 def test_stream_matches_the_search_run_here(ray_cluster):
-    from core.design.search import search
+    from core.design.topology_search import search
     from core.mission.spec import Mission
     from workers.tasks import design_search
 

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from core.constants import MAX_DEPTH_M
 from core.catalog import Catalog, load_catalog
 from core.design.native import native_evaluator
 from core.design.slsqp import Evaluation
@@ -114,8 +115,8 @@ class DesignTask:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
                 raise InputError(name, f"must be a finite number > 0, got {v!r}")
-        if self.depth_m > 11000:
-            raise InputError("depth_m", f"must be in (0, 11000] m, got {self.depth_m!r}")
+        if self.depth_m > MAX_DEPTH_M:
+            raise InputError("depth_m", f"must be in (0, {MAX_DEPTH_M:g}] m, got {self.depth_m!r}")
         if not isinstance(self.physics, Physics):
             raise InputError("physics", "must be a core.physics.Physics preset")
         if self.evaluator not in EVALUATORS:

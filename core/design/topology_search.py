@@ -24,11 +24,12 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from core.constants import MAX_DEPTH_M
 from core.catalog import Catalog, load_catalog
 from core.design.continuous import POLISH_MARGIN, ContinuousResult, optimize_topology, polish
 from core.design.evolve import STRATEGIES, proposer, start_thetas
 from core.design.lightest import lightest_vehicle
-from core.design.problem import DesignTask, TopologyProblem
+from core.design.topology_problem import DesignTask, TopologyProblem
 from core.physics import PAPER, Physics
 from core.design.records import TopologyRecord
 from core.errors import AuvfleetError, InfeasibleError, InputError
@@ -117,10 +118,10 @@ def search(
     strategy: str | None = None,
 ) -> Iterator[TopologyRecord]:
     """Yield one record per evaluated topology; stop at the budget, the wall time or `should_stop()`.
-    `evaluator`: "native" (default) or "torch" (the reference model; core.design.problem.DesignTask).
+    `evaluator`: "native" (default) or "torch" (the reference model; core.design.topology_problem.DesignTask).
     `strategy`: "random" or "evolve" (default: the mission's `search.strategy`, else DEFAULT_STRATEGY)."""
     mass_limit_kg = _positive("mass_limit_kg", mass_limit_kg, 1e6)
-    depth_m = _positive("depth_m", depth_m, 11000.0)
+    depth_m = _positive("depth_m", depth_m, MAX_DEPTH_M)
     budget_cfg = getattr(mission, "search", None)
     budget = _int_option("topologies", topologies if topologies is not None else budget_cfg.topologies, 1)
     base_seed = _int_option("seed", seed if seed is not None else budget_cfg.seed, 0)

@@ -51,7 +51,7 @@ class Base(DeclarativeBase):
     metadata = MetaData(naming_convention=NAMING)
 
 
-class Mission(Base):
+class MissionRow(Base):
     __tablename__ = "missions"
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
@@ -69,13 +69,13 @@ class Mission(Base):
     # per-client limit on active missions; None for in-process runs (`auvfleet run`).
     client: Mapped[str | None] = mapped_column(String(200), index=True)
 
-    tasks: Mapped[list[DesignTask]] = relationship(
-        back_populates="mission", cascade="all, delete-orphan", order_by="DesignTask.id"
+    tasks: Mapped[list[DesignTaskRow]] = relationship(
+        back_populates="mission", cascade="all, delete-orphan", order_by="DesignTaskRow.id"
     )
-    fleet: Mapped[Fleet | None] = relationship(back_populates="mission", cascade="all, delete-orphan")
+    fleet: Mapped[FleetRow | None] = relationship(back_populates="mission", cascade="all, delete-orphan")
 
 
-class Design(Base):
+class DesignRow(Base):
     __tablename__ = "designs"
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
@@ -89,7 +89,7 @@ class Design(Base):
     base_id: Mapped[int | None] = mapped_column(ForeignKey("designs.id"))
     # A search's best K designs (design JSON, best first): the refine stage's warm starts.
     leaders: Mapped[list[Any] | None] = mapped_column(JSON)
-    base: Mapped[Design | None] = relationship(remote_side=[id], foreign_keys=[base_id])
+    base: Mapped[DesignRow | None] = relationship(remote_side=[id], foreign_keys=[base_id])
     status: Mapped[str] = mapped_column(String(20), index=True, default="pending")
     error: Mapped[str | None] = mapped_column(Text)
     budget: Mapped[int] = mapped_column(Integer, default=0)
@@ -118,12 +118,12 @@ class Design(Base):
     started_at: Mapped[datetime | None] = mapped_column(DateTime)
     finished_at: Mapped[datetime | None] = mapped_column(DateTime)
 
-    evaluations: Mapped[list[TopologyEvaluation]] = relationship(
-        back_populates="design", cascade="all, delete-orphan", order_by="TopologyEvaluation.index"
+    evaluations: Mapped[list[EvaluationRow]] = relationship(
+        back_populates="design", cascade="all, delete-orphan", order_by="EvaluationRow.index"
     )
 
 
-class DesignTask(Base):
+class DesignTaskRow(Base):
     __tablename__ = "design_tasks"
     __table_args__ = (UniqueConstraint("mission_id", "kind", "mass_limit_kg", "depth_m"),)
 
@@ -139,17 +139,17 @@ class DesignTask(Base):
     vehicle_count: Mapped[int | None] = mapped_column(Integer)  # N of the homogeneous baseline
     cached: Mapped[bool] = mapped_column(Boolean, default=False)  # reused a stored design
 
-    mission: Mapped[Mission] = relationship(back_populates="tasks")
-    design: Mapped[Design | None] = relationship(foreign_keys=[design_id])
-    search_design: Mapped[Design | None] = relationship(foreign_keys=[search_design_id])
+    mission: Mapped[MissionRow] = relationship(back_populates="tasks")
+    design: Mapped[DesignRow | None] = relationship(foreign_keys=[design_id])
+    search_design: Mapped[DesignRow | None] = relationship(foreign_keys=[search_design_id])
 
     @property
-    def designs(self) -> list[Design]:
+    def designs(self) -> list[DesignRow]:
         """Every design row the task needs: its search, then (if any) its refine stage."""
         return [d for d in (self.search_design, self.design) if d is not None]
 
 
-class TopologyEvaluation(Base):
+class EvaluationRow(Base):
     __tablename__ = "topology_evaluations"
     __table_args__ = (UniqueConstraint("design_id", "index"),)
 
@@ -170,10 +170,10 @@ class TopologyEvaluation(Base):
     new_best: Mapped[bool] = mapped_column(Boolean, default=False)
     created_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
 
-    design: Mapped[Design] = relationship(back_populates="evaluations")
+    design: Mapped[DesignRow] = relationship(back_populates="evaluations")
 
 
-class Fleet(Base):
+class FleetRow(Base):
     __tablename__ = "fleets"
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
@@ -192,4 +192,4 @@ class Fleet(Base):
     solver_s: Mapped[float] = mapped_column(Float, default=0.0)
     created_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
 
-    mission: Mapped[Mission] = relationship(back_populates="fleet")
+    mission: Mapped[MissionRow] = relationship(back_populates="fleet")
