@@ -1,6 +1,6 @@
 """The mission controller: the state machine, the Ray fan-out and every database write.
 
-States (docs/service.md §Behaviour):
+States (core.states; docs/service.md §Behaviour):
 
     queued → running → refining → solving_fleet → succeeded | failed
     queued | running | refining | solving_fleet → cancelling → cancelled   (queued → cancelled directly)
@@ -68,18 +68,20 @@ from core.design.dominance import Cell, best_floor, inherited
 from core.errors import AuvfleetError, InfeasibleError, InputError
 from core.mission.spec import Mission as MissionSpec
 from core.mission.spec import mission_from_dict
+from core.states import (
+    ACTIVE,
+    FINISHED,
+    IN_PROGRESS,
+    RETRIED,
+    REUSABLE,
+    TERMINAL,
+    WORKING,
+    DesignStatus,
+    MissionState,
+)
 
 from .db.engine import Database
-from .db.tables import (
-    REUSABLE_DESIGN_STATES,
-    TERMINAL_MISSION_STATES,
-    DesignRow,
-    DesignTaskRow,
-    FleetRow,
-    MissionRow,
-    EvaluationRow,
-    utcnow,
-)
+from .db.tables import DesignRow, DesignTaskRow, EvaluationRow, FleetRow, MissionRow, utcnow
 from .design_key import design_inputs, design_key
 from .errors import ConflictError, NotFoundError, TooManyActiveMissionsError
 from .ray_runtime import ensure_ray, ray_status
@@ -87,11 +89,8 @@ from .settings import Settings
 
 log = logging.getLogger("auvfleet.controller")
 
-ACTIVE_STATES = ("queued", "running", "refining", "solving_fleet", "cancelling")
-WORKING_STATES = ("running", "refining")  # design searches (and refine steps) are dispatched
 # Errors of the database itself, not of one mission: the step fails and is retried.
 DATABASE_DOWN = (OperationalError, PoolTimeout)
-FINISHED_DESIGN_STATES = ("succeeded", "infeasible", "failed")
 GRAPH_KEYS = ("format", "nodes", "edges", "next_id", "derivation", "grammar_version")
 # /healthz reports the controller degraded after this many failed steps in a row.
 FAILING_AFTER_STEPS = 3
@@ -259,9 +258,6 @@ class Controller:
     def alive(self) -> bool:
         return self._thread is not None and self._thread.is_alive()
 
-    def wake(self) -> None:
-        self._wake.set()
-
     def _loop(self) -> None:
         while not self._stop.is_set():
             try:
@@ -280,7 +276,7 @@ class Controller:
             if on_progress is not None:
                 on_progress()
             state = self.mission_state(mission_id)
-            if state in TERMINAL_MISSION_STATES:
+            if state in TERMINAL:
                 return state
             if deadline is not None and time.monotonic() > deadline:
                 raise TimeoutError(f"mission {mission_id} still {state} after {timeout_s} s")
@@ -312,12 +308,12 @@ class Controller:
                 if client is not None:
                     limit = self.settings.max_active_missions_per_client
                     active = s.scalar(select(func.count()).select_from(MissionRow).where(
-                        MissionRow.client == client, MissionRow.state.in_(ACTIVE_STATES)))
+                        MissionRow.client == client, MissionRow.state.in_(ACTIVE)))
                     if active >= limit:
                         raise TooManyActiveMissionsError(limit, active)
                 row = MissionRow(
                     name=mission.name, spec=data, spec_hash=digest,
-                    idempotency_key=idempotency_key, state="queued", client=client,
+                    idempotency_key=idempotency_key, state=MissionState.queued, client=client,
                 )
                 s.add(row)
                 try:
@@ -328,6 +324,14 @@ class Controller:
         self._wake.set()
         return mission_id, True
 
+    def unfinished_mission(self, spec: dict[str, Any] | MissionSpec) -> int | None:
+        """The oldest active mission with this spec (`auvfleet run` resumes it), or None."""
+        mission = spec if isinstance(spec, MissionSpec) else mission_from_dict(spec)
+        digest = spec_hash(mission.model_dump(mode="json"))
+        with self.db.read_session() as s:
+            return s.scalars(select(MissionRow.id).where(
+                MissionRow.spec_hash == digest, MissionRow.state.in_(ACTIVE)).order_by(MissionRow.id)).first()
+
     def cancel(self, mission_id: int) -> str:
         """Request cancellation; returns the new state. Finished missions: ConflictError."""
         with self._lock:
@@ -335,12 +339,12 @@ class Controller:
                 m = s.get(MissionRow, mission_id)
                 if m is None:
                     raise NotFoundError("mission", mission_id)
-                if m.state in TERMINAL_MISSION_STATES:
+                if m.state in TERMINAL:
                     raise ConflictError(f"mission {mission_id} is already {m.state}")
-                if m.state == "queued":
-                    m.state, m.finished_at, m.reason = "cancelled", utcnow(), "cancelled before it started"
-                elif m.state != "cancelling":
-                    m.state = "cancelling"
+                if m.state == MissionState.queued:
+                    m.state, m.finished_at, m.reason = MissionState.cancelled, utcnow(), "cancelled before it started"
+                elif m.state != MissionState.cancelling:
+                    m.state = MissionState.cancelling
                 state = m.state
         self._wake.set()
         return state
@@ -357,12 +361,13 @@ class Controller:
         """Recover after a restart: nothing of a previous process is still streaming here."""
         with self._lock, self.db.write_session.begin() as s:
             orphans = s.scalars(
-                select(DesignRow).where(DesignRow.status == "running", DesignRow.id.not_in(list(self._streams)))
+                select(DesignRow).where(DesignRow.status == DesignStatus.running,
+                                        DesignRow.id.not_in(list(self._streams)))
             ).all()
             for d in orphans:
-                d.status = "pending"  # the running missions that need it resubmit it
-            for m in s.scalars(select(MissionRow).where(MissionRow.state == "cancelling")).all():
-                m.state, m.finished_at = "cancelled", utcnow()
+                d.status = DesignStatus.pending  # the running missions that need it resubmit it
+            for m in s.scalars(select(MissionRow).where(MissionRow.state == MissionState.cancelling)).all():
+                m.state, m.finished_at = MissionState.cancelled, utcnow()
             self._cancel_unneeded(s)
 
     # ---- the state machine -----------------------------------------------------
@@ -385,18 +390,18 @@ class Controller:
         with self._lock:
             with self.db.write_session.begin() as s:
                 missions = s.scalars(
-                    select(MissionRow).where(MissionRow.state.in_(ACTIVE_STATES[1:]))  # all but queued
+                    select(MissionRow).where(MissionRow.state.in_(ACTIVE - {MissionState.queued}))
                     .order_by(MissionRow.id)
                 ).all()
                 for m in missions:
-                    if m.state in WORKING_STATES:
+                    if m.state in WORKING:
                         self._advance_running(m, to_solve)
-                    elif m.state == "solving_fleet":
+                    elif m.state == MissionState.solving_fleet:
                         to_solve.append(m.id)
-                    elif m.state == "cancelling":
+                    elif m.state == MissionState.cancelling:
                         self._advance_cancelling(s, m)
                 # Oldest mission first: `missions` is ordered by id.
-                to_submit = self._dispatch([m for m in missions if m.state in WORKING_STATES])
+                to_submit = self._dispatch([m for m in missions if m.state in WORKING])
             for design_id, mission_id, spec in to_submit:
                 self._launch(design_id, mission_id, spec)
         for mission_id in to_solve:
@@ -407,7 +412,8 @@ class Controller:
         """Plan each queued mission on its own; one that cannot be planned fails alone."""
         with self.db.read_session() as s:
             queued = s.execute(
-                select(MissionRow.id, MissionRow.spec).where(MissionRow.state == "queued").order_by(MissionRow.id)
+                select(MissionRow.id, MissionRow.spec).where(MissionRow.state == MissionState.queued)
+                .order_by(MissionRow.id)
             ).all()
         for mission_id, spec in queued:
             try:
@@ -442,7 +448,7 @@ class Controller:
             try:
                 with self._lock, self.db.write_session.begin() as s:
                     m = s.get(MissionRow, plan.mission_id)
-                    if m is None or m.state != "queued":
+                    if m is None or m.state != MissionState.queued:
                         return  # cancelled while it was being planned: it stays cancelled
                     refine = plan.refine or [None] * len(plan.cells)
                     keys = sorted({key for _, _, key in plan.cells} | {r[1] for r in refine if r is not None})
@@ -454,12 +460,12 @@ class Controller:
                         if d is None:
                             d = designs[key] = DesignRow(
                                 cache_key=key, mass_limit_kg=p.mass_limit_kg, depth_m=p.depth_m,
-                                key_inputs=inputs, status="pending", budget=budget,
+                                key_inputs=inputs, status=DesignStatus.pending, budget=budget,
                                 topologies_done=0, submissions=0, stage=stage, base=base,
                             )
                             s.add(d)
-                        elif d.status in ("failed", "cancelled"):
-                            d.status, d.error = "pending", None  # a new mission retries it
+                        elif d.status in RETRIED:
+                            d.status, d.error = DesignStatus.pending, None  # a new mission retries it
                         return d
 
                     for (p, inputs, key), ref in zip(plan.cells, refine):
@@ -468,9 +474,9 @@ class Controller:
                         s.add(DesignTaskRow(
                             mission=m, design=final, search_design=None if ref is None else searched,
                             kind=p.kind, mass_limit_kg=p.mass_limit_kg, depth_m=p.depth_m,
-                            vehicle_count=p.vehicle_count, cached=final.status in REUSABLE_DESIGN_STATES,
+                            vehicle_count=p.vehicle_count, cached=final.status in REUSABLE,
                         ))
-                    m.state, m.started_at = "running", utcnow()
+                    m.state, m.started_at = MissionState.running, utcnow()
                     s.flush()
                 return
             except IntegrityError:
@@ -484,36 +490,36 @@ class Controller:
         log.warning("mission %s cannot be planned: %s", mission_id, reason)
         with self._lock, self.db.write_session.begin() as s:
             m = s.get(MissionRow, mission_id)
-            if m is not None and m.state == "queued":
-                m.state, m.finished_at, m.reason = "failed", utcnow(), reason
+            if m is not None and m.state == MissionState.queued:
+                m.state, m.finished_at, m.reason = MissionState.failed, utcnow(), reason
 
     # ---- running missions and the dispatch of design searches --------------------------
     def _advance_running(self, m: MissionRow, to_solve: list[int]) -> None:
         """running → refining once every search is finished; → solving_fleet once every design is."""
         def finished(ds: list[DesignRow | None]) -> bool:
-            return all(d.status in FINISHED_DESIGN_STATES for d in ds if d is not None)
+            return all(d.status in FINISHED for d in ds if d is not None)
 
         searches = [t.search_design or t.design for t in m.tasks]
         refines = [t.design for t in m.tasks if t.search_design is not None]
         if finished(searches) and finished(refines):
             self._apply_floors(m)
-            m.state = "solving_fleet"
+            m.state = MissionState.solving_fleet
             to_solve.append(m.id)
-        elif finished(searches) and m.state == "running":
-            m.state = "refining"
+        elif finished(searches) and m.state == MissionState.running:
+            m.state = MissionState.refining
 
     @staticmethod
     def _refine_ready(m: MissionRow, t: DesignTaskRow) -> bool:
         """A refine row may start once the searches of its cell and of every comparable cell
         (their leaders are its warm starts) are finished."""
-        if t.search_design is None or t.search_design.status not in FINISHED_DESIGN_STATES:
+        if t.search_design is None or t.search_design.status not in FINISHED:
             return False
         cell = Cell(t.mass_limit_kg, t.depth_m)
         for o in m.tasks:
             other = Cell(o.mass_limit_kg, o.depth_m)
             search = o.search_design or o.design
             if (cell.dominates(other) or other.dominates(cell)) and search is not None \
-                    and search.status not in FINISHED_DESIGN_STATES:
+                    and search.status not in FINISHED:
                 return False
         return True
 
@@ -528,11 +534,11 @@ class Controller:
                 rows.setdefault(Cell(t.mass_limit_kg, t.depth_m), t.design)
         for cell in sorted(rows):
             d = rows[cell]
-            if d.status not in ("succeeded", "infeasible"):
+            if d.status not in REUSABLE:
                 continue
             below = [(c, r.design_json) for c, r in rows.items()
-                     if cell.dominates(c) and r.status == "succeeded" and r.design_json]
-            pick = best_floor(cell, d.design_json if d.status == "succeeded" else None, below)
+                     if cell.dominates(c) and r.status == DesignStatus.succeeded and r.design_json]
+            pick = best_floor(cell, d.design_json if d.status == DesignStatus.succeeded else None, below)
             if pick is None:
                 continue
             donor = rows[pick[0]]
@@ -540,7 +546,7 @@ class Controller:
                             "explanation": donor.explanation})
             d.mesh_stl, d.mesh_glb, d.image_png = donor.mesh_stl, donor.mesh_glb, donor.image_png
             d.best_rate_m2s = donor.survey_rate_m2s
-            d.status, d.error = "succeeded", None
+            d.status, d.error = DesignStatus.succeeded, None
 
     def _dispatch(self, missions: list[MissionRow]) -> list[tuple[int, int, dict[str, Any]]]:
         """Mark the designs to submit now (running), up to `capacity` streams; the other idle
@@ -557,22 +563,23 @@ class Controller:
                     if d.stage == "refine" and not self._refine_ready(m, t):
                         continue  # waits (pending) for its search and the cells it dominates
                     seen.add(d.id)
-                    if d.stage == "refine" and d.base is not None and d.base.status == "failed" \
-                            and d.status in ("pending", "cancelled") and d.id not in self._streams:
+                    if d.stage == "refine" and d.base is not None and d.base.status == DesignStatus.failed \
+                            and d.status in (DesignStatus.pending, DesignStatus.cancelled) \
+                            and d.id not in self._streams:
                         # a failed search is not papered over by its cell's floors: the cell fails
-                        d.status, d.finished_at = "failed", utcnow()
+                        d.status, d.finished_at = DesignStatus.failed, utcnow()
                         d.error = f"its search failed: {d.base.error}"
                         continue
                     # No task of ours streams it (new, cancelled, or orphaned by a restart).
-                    if d.id in self._streams or d.status not in ("pending", "running", "cancelled"):
+                    if d.id in self._streams or d.status in FINISHED:
                         continue
                     if slots > 0:
                         slots -= 1
-                        d.status, d.started_at, d.error = "running", utcnow(), None
+                        d.status, d.started_at, d.error = DesignStatus.running, utcnow(), None
                         d.submissions = (d.submissions or 0) + 1
                         to_submit.append((d.id, m.id, m.spec))
-                    elif d.status != "pending":
-                        d.status, d.error = "pending", None  # waits for a free slot
+                    elif d.status != DesignStatus.pending:
+                        d.status, d.error = DesignStatus.pending, None  # waits for a free slot
         return to_submit
 
     def _advance_cancelling(self, s: Session, m: MissionRow) -> None:
@@ -586,7 +593,7 @@ class Controller:
                 waiting = True
                 self._request_cancel(stream)
         if not waiting:
-            m.state, m.finished_at = "cancelled", utcnow()
+            m.state, m.finished_at = MissionState.cancelled, utcnow()
             m.reason = m.reason or "cancelled by request"
             self._cancel_unneeded(s)
 
@@ -594,7 +601,7 @@ class Controller:
         q = (
             select(DesignTaskRow.design_id, DesignTaskRow.search_design_id)
             .join(MissionRow, MissionRow.id == DesignTaskRow.mission_id)
-            .where(MissionRow.state.in_(("queued", "running", "refining", "solving_fleet")))
+            .where(MissionRow.state.in_(ACTIVE - {MissionState.cancelling}))
         )
         if exclude is not None:
             q = q.where(MissionRow.id != exclude)
@@ -603,9 +610,9 @@ class Controller:
     def _cancel_unneeded(self, s: Session) -> None:
         """Designs pending/running that no active mission needs any more become cancelled."""
         needed = self._needed_elsewhere(s)
-        for d in s.scalars(select(DesignRow).where(DesignRow.status.in_(("pending", "running")))).all():
+        for d in s.scalars(select(DesignRow).where(DesignRow.status.in_(IN_PROGRESS))).all():
             if d.id not in needed and d.id not in self._streams:
-                d.status, d.finished_at = "cancelled", utcnow()
+                d.status, d.finished_at = DesignStatus.cancelled, utcnow()
 
     def _request_cancel(self, stream: _Stream) -> None:
         now = time.monotonic()
@@ -640,7 +647,7 @@ class Controller:
                     name=f"design {mass:g}kg {depth:g}m",
                 ).remote(spec, mass, depth, self.settings.render_images)
         except Exception as exc:  # noqa: BLE001 - the design fails, the controller carries on
-            self._finish_design(design_id, "failed", f"could not submit the Ray task: {exc}")
+            self._finish_design(design_id, DesignStatus.failed, f"could not submit the Ray task: {exc}")
             return
         self._streams[design_id] = _Stream(design_id, generator)
         if self._pool is None:  # step() without start()
@@ -649,7 +656,7 @@ class Controller:
 
     def _consume(self, design_id: int) -> None:
         stream = self._streams[design_id]
-        status, error = "failed", "the task stream ended without a result"
+        status, error = DesignStatus.failed, "the task stream ended without a result"
         try:
             for ref in stream.generator:
                 message = ray.get(ref)
@@ -660,23 +667,23 @@ class Controller:
                     continue
                 self._apply(design_id, message)
         except ray.exceptions.TaskCancelledError:
-            status, error = "cancelled", "cancelled"
+            status, error = DesignStatus.cancelled, "cancelled"
         except ray.exceptions.RayTaskError as exc:
             cause = getattr(exc, "cause", None) or exc
             if stream.cancel_requested_at is not None:
-                status, error = "cancelled", "cancelled"
+                status, error = DesignStatus.cancelled, "cancelled"
             else:
-                status, error = "failed", f"{type(cause).__name__}: {str(cause).strip().splitlines()[-1] if str(cause).strip() else ''}"
+                status, error = DesignStatus.failed, f"{type(cause).__name__}: {str(cause).strip().splitlines()[-1] if str(cause).strip() else ''}"
         except ray.exceptions.RayError as exc:  # worker died more often than the retries allow
             if stream.cancel_requested_at is not None:
-                status, error = "cancelled", "cancelled"
+                status, error = DesignStatus.cancelled, "cancelled"
             else:
-                status, error = "failed", f"{type(exc).__name__}: {str(exc).strip().splitlines()[0]}"
+                status, error = DesignStatus.failed, f"{type(exc).__name__}: {str(exc).strip().splitlines()[0]}"
         except Exception as exc:  # noqa: BLE001
-            status, error = "failed", f"{type(exc).__name__}: {exc}"
+            status, error = DesignStatus.failed, f"{type(exc).__name__}: {exc}"
         finally:
             if stream.cancel_requested_at is not None:
-                status, error = "cancelled", "cancelled"
+                status, error = DesignStatus.cancelled, "cancelled"
             self._finish_design(design_id, status, error)
             with self._lock:
                 if self._streams.get(design_id) is stream:
@@ -730,17 +737,17 @@ class Controller:
             d = s.get(DesignRow, design_id)
             if d is None:
                 return
-            if status == "succeeded" and d.design_json is None:
-                status, error = "failed", "the search reported success without a design"
+            if status == DesignStatus.succeeded and d.design_json is None:
+                status, error = DesignStatus.failed, "the search reported success without a design"
             d.status, d.finished_at = status, utcnow()
-            if status != "succeeded" or error:
-                d.error = error if status != "succeeded" else (d.error or error)
+            if status != DesignStatus.succeeded or error:
+                d.error = error if status != DesignStatus.succeeded else (d.error or error)
 
     # ---- fleet -------------------------------------------------------------------------
     def _solve(self, mission_id: int) -> None:
         with self.db.read_session() as s:
             m = s.get(MissionRow, mission_id)
-            if m is None or m.state != "solving_fleet":
+            if m is None or m.state != MissionState.solving_fleet:
                 return
             spec = MissionSpec.model_validate(m.spec)
             pairs = [(t, t.design) for t in m.tasks]  # detached (loaded) when the session closes
@@ -754,21 +761,21 @@ class Controller:
             log.exception("fleet solver crashed on mission %s", mission_id)
             result, error = None, f"fleet solver error: {type(exc).__name__}: {exc}"
         elapsed = time.perf_counter() - started
-        failed = [d for t, d in pairs if t.kind == "library" and d.status != "succeeded"]
+        failed = [d for t, d in pairs if t.kind == "library" and d.status != DesignStatus.succeeded]
         note = "; ".join(f"{d.mass_limit_kg:g} kg / {d.depth_m:g} m {d.status}: {d.error}" for d in failed)
         try:
             with self._lock, self.db.write_session.begin() as s:
                 m = s.get(MissionRow, mission_id)
-                if m.state != "solving_fleet":
-                    if m.state == "cancelling":
-                        m.state, m.finished_at = "cancelled", utcnow()
+                if m.state != MissionState.solving_fleet:
+                    if m.state == MissionState.cancelling:
+                        m.state, m.finished_at = MissionState.cancelled, utcnow()
                     return
                 if result is None:
-                    m.state = "failed"
+                    m.state = MissionState.failed
                     m.reason = f"no feasible fleet: {error}" + (f" (designs missing: {note})" if note else "")
                 else:
                     s.add(FleetRow(mission_id=mission_id, solver_s=elapsed, **result))
-                    m.state = "succeeded"
+                    m.state = MissionState.succeeded
                     m.reason = f"succeeded without {len(failed)} design(s): {note}" if failed else None
                 m.finished_at = utcnow()
         except DATABASE_DOWN:
@@ -777,8 +784,8 @@ class Controller:
             log.exception("could not store the fleet of mission %s", mission_id)
             with self._lock, self.db.write_session.begin() as s:
                 m = s.get(MissionRow, mission_id)
-                if m.state == "solving_fleet":
-                    m.state, m.finished_at = "failed", utcnow()
+                if m.state == MissionState.solving_fleet:
+                    m.state, m.finished_at = MissionState.failed, utcnow()
                     m.reason = f"could not store the fleet: {short_reason(exc)}"
 
 
@@ -833,7 +840,7 @@ def refine_inputs(m: MissionRow, d: DesignRow) -> tuple[dict[str, Any] | None, l
     cell, its warm starts: the search's leaders of a cell it dominates, the search's best of
     a cell that dominates it."""
     base = d.base
-    own = base.design_json if base is not None and base.status == "succeeded" else None
+    own = base.design_json if base is not None and base.status == DesignStatus.succeeded else None
     cell = Cell(d.mass_limit_kg, d.depth_m)
     donors: dict[Cell, dict[str, Any]] = {}
     for t in m.tasks:
@@ -877,7 +884,7 @@ def solve_mission_fleet(spec: MissionSpec, pairs: list[tuple[DesignTaskRow, Desi
     from core.fleet import solve_fleet
 
     library = [d for t, d in pairs if t.kind == "library"]
-    usable = [d for d in library if d.status == "succeeded" and d.candidate]
+    usable = [d for d in library if d.status == DesignStatus.succeeded and d.candidate]
     excluded = [
         {"design_id": str(d.id), "mass_limit_kg": d.mass_limit_kg, "depth_m": d.depth_m,
          "status": d.status, "reason": d.error or d.status}
@@ -909,7 +916,7 @@ def homogeneous_rows(spec: MissionSpec, pairs: list[tuple[DesignTaskRow, DesignR
     from core.fleet import homogeneous_table
 
     by_n = {t.vehicle_count: d for t, d in pairs}
-    designs = {n: (candidate_of(d) if d.status == "succeeded" and d.candidate else None)
+    designs = {n: (candidate_of(d) if d.status == DesignStatus.succeeded and d.candidate else None)
                for n, d in by_n.items()}
     rows = []
     for r in homogeneous_table(designs, spec.depth_bins(), spec.fleet_mass_kg, spec.charge_time_s):

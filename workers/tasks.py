@@ -16,7 +16,7 @@ Messages (plain dicts, so the controller needs no class from here):
 - {"type": "leaders", "designs": [design JSON, best first]}  (a search's best K, before "end")
 - {"type": "result", "design": design JSON}  (refine: the cell's final design, before "end")
 - {"type": "artifacts", "stl", "glb", "png" (bytes or None), "error"}  (best design only)
-- {"type": "end", "status": "succeeded" | "infeasible", "reason", "pid", "node"}
+- {"type": "end", "status": DesignStatus.succeeded | DesignStatus.infeasible (core.states), "reason", "pid", "node"}
 An exception in the search fails the task (not retried: Ray retries worker death only).
 """
 from __future__ import annotations
@@ -29,6 +29,8 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 import ray
+
+from core.states import DesignStatus
 
 # How long the relay waits for the search thread after a stop request.
 STOP_JOIN_S = 30.0
@@ -134,7 +136,7 @@ def search_messages(
                 best = record.design
             yield {"type": "topology", "record": record.model_dump(mode="json"), **where}
     except InfeasibleError as exc:
-        yield {"type": "end", "status": "infeasible", "reason": str(exc), **where}
+        yield {"type": "end", "status": DesignStatus.infeasible, "reason": str(exc), **where}
         return
     finally:
         stream.close()  # on cancellation: stop and join the search thread now
@@ -142,10 +144,10 @@ def search_messages(
         yield {"type": "leaders", "designs": leaders}
     if best is None:
         reason = no_design_reason(records, mass_limit_kg, depth_m)
-        yield {"type": "end", "status": "infeasible", "reason": reason, **where}
+        yield {"type": "end", "status": DesignStatus.infeasible, "reason": reason, **where}
         return
     yield design_artifacts(best, depth_m, render)
-    yield {"type": "end", "status": "succeeded", "reason": None, **where}
+    yield {"type": "end", "status": DesignStatus.succeeded, "reason": None, **where}
 
 
 @ray.remote(num_cpus=1, max_retries=3, num_returns="streaming")
@@ -201,12 +203,12 @@ def refine_messages(
     finally:
         stream.close()
     if best is None:
-        yield {"type": "end", "status": "infeasible", **where,
+        yield {"type": "end", "status": DesignStatus.infeasible, **where,
                "reason": "no feasible design in this cell's search, its warm starts or its local search"}
         return
     yield {"type": "result", "design": best}
     yield design_artifacts(best, depth_m, render)
-    yield {"type": "end", "status": "succeeded", "reason": None, **where}
+    yield {"type": "end", "status": DesignStatus.succeeded, "reason": None, **where}
 
 
 @ray.remote(num_cpus=1, max_retries=3, num_returns="streaming")

@@ -5,10 +5,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict
 
-MissionState = Literal["queued", "running", "refining", "solving_fleet", "succeeded", "failed", "cancelling",
-                       "cancelled"]
+from core.states import DesignStatus, MissionState
+
 DesignStage = Literal["search", "refine"]
-DesignStatus = Literal["pending", "running", "succeeded", "infeasible", "failed", "cancelled"]
 
 
 class _Out(BaseModel):

@@ -11,22 +11,23 @@ from typing import Any
 from sqlalchemy import Select, func, select
 from sqlalchemy.orm import Session
 
-from .tables import DesignRow, DesignTaskRow, FleetRow, MissionRow, EvaluationRow
+from core.states import ENDED, FINISHED, SEARCHING, DesignStatus
+
+from .tables import DesignRow, DesignTaskRow, EvaluationRow, FleetRow, MissionRow
 
 
 def _iso(t: datetime | None) -> str | None:
     return None if t is None else t.isoformat() + "Z"
 
 
+def _columns(row: Any, names: tuple[str, ...]) -> dict[str, Any]:
+    """The row's attributes by name, timestamps (`*_at`) as ISO 8601 UTC text."""
+    return {n: _iso(getattr(row, n)) if n.endswith("_at") else getattr(row, n) for n in names}
+
+
 def mission_summary(m: MissionRow) -> dict[str, Any]:
     return {
-        "id": m.id,
-        "name": m.name,
-        "state": m.state,
-        "reason": m.reason,
-        "created_at": _iso(m.created_at),
-        "started_at": _iso(m.started_at),
-        "finished_at": _iso(m.finished_at),
+        **_columns(m, ("id", "name", "state", "reason", "created_at", "started_at", "finished_at")),
         "links": {
             "self": f"/v1/missions/{m.id}",
             "designs": f"/v1/missions/{m.id}/designs",
@@ -37,10 +38,6 @@ def mission_summary(m: MissionRow) -> dict[str, Any]:
 
 def get_mission(session: Session, mission_id: int) -> MissionRow | None:
     return session.get(MissionRow, mission_id)
-
-
-def find_by_idempotency_key(session: Session, key: str) -> MissionRow | None:
-    return session.scalars(select(MissionRow).where(MissionRow.idempotency_key == key)).first()
 
 
 def list_missions(
@@ -74,25 +71,22 @@ def _eval_stats(session: Session, design_ids: list[int]) -> dict[int, tuple[int,
     return {d: (int(n), float(w or 0.0)) for d, n, w in rows}
 
 
-FINISHED = ("succeeded", "infeasible", "failed", "cancelled")
-
-
 def task_progress(t: DesignTaskRow, d: DesignRow | None, stats: dict[int, tuple[int, float]],
                   default_budget: int, fallback_wall_s: float | None,
                   search: DesignRow | None = None) -> dict[str, Any]:
     """A task's progress over its stages: the search, then (with `search`) the refine row `d`.
     Until the search is finished the status is the search's; topologies count both stages."""
-    searching = search is not None and search.status not in FINISHED
+    searching = search is not None and search.status not in ENDED
     rows = [r for r in (search, d) if r is not None]
     budget = sum(r.budget for r in rows if r.budget) or default_budget
     if search is not None and not search.budget:
         budget += default_budget
     done = sum(r.topologies_done for r in rows)
-    status = search.status if searching else (d.status if d is not None else "pending")
+    status = search.status if searching else (d.status if d is not None else DesignStatus.pending)
     now = search if searching else d
     wall = stats.get(now.id, (0, 0.0))[1] if now is not None else 0.0
     per_topology = wall if wall > 0 else fallback_wall_s
-    finished = status in FINISHED and not searching
+    finished = status in ENDED and not searching
     eta = 0.0 if finished else (None if per_topology is None else max(budget - done, 0) * per_topology)
     best = d.best_rate_m2s if d is not None and d.best_rate_m2s is not None else (
         search.best_rate_m2s if search is not None else None)
@@ -144,15 +138,13 @@ def mission_detail(session: Session, m: MissionRow, parallelism: int = 1) -> dic
     done = sum(p["topologies_done"] for p in unique.values())
     total = sum(p["topologies_budget"] for p in unique.values())
     out = mission_summary(m)
-    active = m.state in ("queued", "running", "refining")
+    active = m.state in SEARCHING
     out.update(
         {
             "spec": m.spec,
             "progress": {
                 "designs_total": len(unique),
-                "designs_done": sum(
-                    p["status"] in ("succeeded", "infeasible", "failed") for p in unique.values()
-                ),
+                "designs_done": sum(p["status"] in FINISHED for p in unique.values()),
                 "topologies_done": done,
                 "topologies_budget": total,
                 "eta_s": (remaining_s / max(parallelism, 1)) if (active and remaining_s is not None) else (None if active else 0.0),
@@ -269,7 +261,7 @@ def query_designs(
     depth_max: float | None = None,
     rate_min: float | None = None,
     rate_max: float | None = None,
-    status: str | None = "succeeded",
+    status: str | None = DesignStatus.succeeded,
     sort: str = "id",
     offset: int = 0,
     limit: int = 50,
@@ -301,17 +293,5 @@ def get_design(session: Session, design_id: int) -> DesignRow | None:
 
 
 def fleet_detail(f: FleetRow) -> dict[str, Any]:
-    return {
-        "mission_id": f.mission_id,
-        "mission_time_s": f.mission_time_s,
-        "mission_time_days": f.mission_time_days,
-        "counts": f.counts,
-        "sorties": f.sorties,
-        "schedule": f.schedule,
-        "candidates": f.candidates,
-        "homogeneous": f.homogeneous,
-        "excluded": f.excluded,
-        "solution": f.solution,
-        "solver_s": f.solver_s,
-        "created_at": _iso(f.created_at),
-    }
+    return _columns(f, ("mission_id", "mission_time_s", "mission_time_days", "counts", "sorties", "schedule",
+                        "candidates", "homogeneous", "excluded", "solution", "solver_s", "created_at"))

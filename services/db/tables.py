@@ -25,6 +25,8 @@ from sqlalchemy import (
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
+from core.states import DesignStatus, MissionState
+
 # Deterministic constraint names, so that batch migrations on SQLite can refer to them.
 NAMING = {
     "ix": "ix_%(table_name)s_%(column_0_N_name)s",
@@ -33,14 +35,6 @@ NAMING = {
     "fk": "fk_%(table_name)s_%(column_0_name)s_%(referred_table_name)s",
     "pk": "pk_%(table_name)s",
 }
-
-MISSION_STATES = ("queued", "running", "refining", "solving_fleet", "succeeded", "failed", "cancelling",
-                  "cancelled")
-TERMINAL_MISSION_STATES = ("succeeded", "failed", "cancelled")
-DESIGN_STATES = ("pending", "running", "succeeded", "infeasible", "failed", "cancelled")
-# A design in one of these states is a stored result that later missions reuse.
-REUSABLE_DESIGN_STATES = ("succeeded", "infeasible")
-TASK_KINDS = ("library", "homogeneous")
 
 
 def utcnow() -> datetime:
@@ -59,7 +53,7 @@ class MissionRow(Base):
     spec: Mapped[dict[str, Any]] = mapped_column(JSON)
     spec_hash: Mapped[str] = mapped_column(String(64), index=True)
     idempotency_key: Mapped[str | None] = mapped_column(String(200), unique=True)
-    state: Mapped[str] = mapped_column(String(20), index=True, default="queued")
+    state: Mapped[str] = mapped_column(String(20), index=True, default=MissionState.queued)
     reason: Mapped[str | None] = mapped_column(Text)
     created_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
     updated_at: Mapped[datetime] = mapped_column(DateTime, default=utcnow, onupdate=utcnow)
@@ -90,7 +84,7 @@ class DesignRow(Base):
     # A search's best K designs (design JSON, best first): the refine stage's warm starts.
     leaders: Mapped[list[Any] | None] = mapped_column(JSON)
     base: Mapped[DesignRow | None] = relationship(remote_side=[id], foreign_keys=[base_id])
-    status: Mapped[str] = mapped_column(String(20), index=True, default="pending")
+    status: Mapped[str] = mapped_column(String(20), index=True, default=DesignStatus.pending)
     error: Mapped[str | None] = mapped_column(Text)
     budget: Mapped[int] = mapped_column(Integer, default=0)
     topologies_done: Mapped[int] = mapped_column(Integer, default=0)
@@ -99,7 +93,7 @@ class DesignRow(Base):
     worker_pid: Mapped[int | None] = mapped_column(Integer)
     worker_node: Mapped[str | None] = mapped_column(String(100))
 
-    # The result (status "succeeded"): the best design found.
+    # The result (status succeeded): the best design found.
     topology_hash: Mapped[str | None] = mapped_column(String(64))
     explanation: Mapped[str | None] = mapped_column(Text)
     survey_rate_m2s: Mapped[float | None] = mapped_column(Float, index=True)
