@@ -1,11 +1,10 @@
 """The FastAPI application: `create_app(settings)`; `uvicorn services.api.app:create_app --factory`.
 
 Start-up: `alembic upgrade head`, connect to Ray, start the controller (which
-resumes missions left running). HTML pages (issue 7) plug in as `services.web.router`.
+resumes missions left running). The HTML pages are `services.web.router`.
 """
 from __future__ import annotations
 
-import importlib
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -20,6 +19,7 @@ from ..db.engine import open_database
 from ..db.migrate import upgrade
 from ..ray_runtime import shutdown_ray
 from ..settings import Settings
+from ..web import router as web_router
 from . import designs, health, missions
 from .auth import authenticated, require_token
 from .errors import BodySizeLimit, install_error_handlers
@@ -64,9 +64,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.include_router(router, dependencies=[Depends(require_token)],
                            responses={401: {"model": ErrorOut, "description": "no valid bearer token"}})
     _add_docs(app)
-    web = _optional_web_router()
-    if web is not None:
-        app.include_router(web)
+    app.include_router(web_router)
     return app
 
 
@@ -81,14 +79,3 @@ def _add_docs(app: FastAPI) -> None:
         if not authenticated(request):
             return RedirectResponse("/login?next=%2Fdocs", status_code=303)
         return get_swagger_ui_html(openapi_url="/openapi.json", title="auvfleet API")
-
-
-def _optional_web_router():  # noqa: ANN202
-    """`services.web.router` (server-rendered HTML pages), if that package exists."""
-    try:
-        module = importlib.import_module("services.web")
-    except ModuleNotFoundError as exc:
-        if exc.name in ("services.web",):
-            return None
-        raise
-    return getattr(module, "router", None)

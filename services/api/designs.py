@@ -3,18 +3,18 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from fastapi import APIRouter, Depends, Path, Query, Response
-from sqlalchemy.orm import Session
+from fastapi import APIRouter, Query, Response
+
+from core.states import DesignStatus
 
 from ..db import repository as repo
+from ..db.tables import DesignRow
 from ..errors import NotFoundError
-from .deps import get_session
-from .schemas import DesignDetail, DesignPage, DesignStatus, ErrorOut
+from .deps import DesignId, SessionDep, get_or_404
+from .schemas import DesignDetail, DesignPage, ErrorOut
 
 router = APIRouter(prefix="/v1/designs", tags=["designs"])
 
-MAX_ID = 2**53
-DesignId = Annotated[int, Path(ge=1, le=MAX_ID, description="design id")]
 SortKey = Literal["id", "-id", "mass_limit_kg", "-mass_limit_kg", "depth_m", "-depth_m",
                   "survey_rate_m2s", "-survey_rate_m2s", "mass_kg", "-mass_kg"]
 _errors = {404: {"model": ErrorOut}, 422: {"model": ErrorOut}}
@@ -22,13 +22,6 @@ _errors = {404: {"model": ErrorOut}, 422: {"model": ErrorOut}}
 
 def _range(description: str):  # noqa: ANN202
     return Query(ge=0, le=1e12, allow_inf_nan=False, description=description)
-
-
-def _design(session: Session, design_id: int):  # noqa: ANN202
-    d = repo.get_design(session, design_id)
-    if d is None:
-        raise NotFoundError("design", design_id)
-    return d
 
 
 _by_id = {"design_id": "$response.body#/items/0/id"}
@@ -41,14 +34,14 @@ _by_id = {"design_id": "$response.body#/items/0/id"}
                 422: {"model": ErrorOut}},
             summary="Query the library by mass limit, depth rating and survey rate")
 def list_designs(
-    session: Annotated[Session, Depends(get_session)],
+    session: SessionDep,
     mass_min: Annotated[float | None, _range("mass limit ≥ (kg)")] = None,
     mass_max: Annotated[float | None, _range("mass limit ≤ (kg)")] = None,
     depth_min: Annotated[float | None, _range("depth rating ≥ (m)")] = None,
     depth_max: Annotated[float | None, _range("depth rating ≤ (m)")] = None,
     rate_min: Annotated[float | None, _range("survey rate ≥ (m²/s)")] = None,
     rate_max: Annotated[float | None, _range("survey rate ≤ (m²/s)")] = None,
-    status: Annotated[DesignStatus, Query(description="design status")] = "succeeded",
+    status: Annotated[DesignStatus, Query(description="design status")] = DesignStatus.succeeded,
     sort: Annotated[SortKey, Query(description="field; a leading '-' sorts descending")] = "id",
     offset: Annotated[int, Query(ge=0, le=10**9)] = 0,
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
@@ -62,8 +55,8 @@ def list_designs(
 
 @router.get("/{design_id}", operation_id="get_design", response_model=DesignDetail, responses=_errors,
             summary="A design: graph, θ, metrics, candidate record, topology evaluations")
-def get_design(design_id: DesignId, session: Annotated[Session, Depends(get_session)]) -> dict:
-    return repo.design_detail(session, _design(session, design_id))
+def get_design(design_id: DesignId, session: SessionDep) -> dict:
+    return repo.design_detail(session, get_or_404(session, DesignRow, design_id))
 
 
 MESH_TYPES = {"stl": "model/stl", "glb": "model/gltf-binary"}
@@ -79,10 +72,10 @@ MESH_TYPES = {"stl": "model/stl", "glb": "model/gltf-binary"}
 )
 def get_mesh(
     design_id: DesignId,
-    session: Annotated[Session, Depends(get_session)],
+    session: SessionDep,
     format: Annotated[Literal["stl", "glb"], Query(description="stl or glb")] = "stl",  # noqa: A002
 ) -> Response:
-    d = _design(session, design_id)
+    d = get_or_404(session, DesignRow, design_id)
     data = d.mesh_stl if format == "stl" else d.mesh_glb
     if data is None:
         raise NotFoundError(f"{format} mesh of design", design_id)
@@ -97,8 +90,8 @@ def get_mesh(
     responses={200: {"content": {"image/png": {}}, "description": "a PNG picture"}, **_errors},
     summary="A picture of the design (PNG)",
 )
-def get_image(design_id: DesignId, session: Annotated[Session, Depends(get_session)]) -> Response:
-    d = _design(session, design_id)
+def get_image(design_id: DesignId, session: SessionDep) -> Response:
+    d = get_or_404(session, DesignRow, design_id)
     if d.image_png is None:
         raise NotFoundError("image of design", design_id)
     return Response(content=d.image_png, media_type="image/png")

@@ -3,37 +3,20 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, Header, Path, Query, Request, Response
-from sqlalchemy.orm import Session
+from fastapi import APIRouter, Header, Query, Request, Response
 
 from core.mission.spec import Mission as MissionSpec
+from core.states import MissionState
 
-from ..controller import Controller
 from ..db import repository as repo
-from ..errors import ConflictError, NotFoundError
-from .deps import get_controller, get_session
-from .schemas import (
-    ErrorOut,
-    FleetOut,
-    MissionDesigns,
-    MissionDetail,
-    MissionPage,
-    MissionState,
-    MissionSummary,
-)
+from ..db.tables import MissionRow
+from ..errors import ConflictError
+from .deps import MAX_ID, ControllerDep, MissionId, SessionDep, get_or_404
+from .schemas import ErrorOut, FleetOut, MissionDesigns, MissionDetail, MissionPage, MissionSummary
 
 router = APIRouter(prefix="/v1/missions", tags=["missions"])
 
-MAX_ID = 2**53
-MissionId = Annotated[int, Path(ge=1, le=MAX_ID, description="mission id")]
 _errors = {404: {"model": ErrorOut}, 422: {"model": ErrorOut}}
-
-
-def _mission(session: Session, mission_id: int):  # noqa: ANN202
-    m = repo.get_mission(session, mission_id)
-    if m is None:
-        raise NotFoundError("mission", mission_id)
-    return m
 
 
 def client_identity(request: Request) -> str:
@@ -74,8 +57,8 @@ def submit_mission(
     mission: MissionSpec,
     request: Request,
     response: Response,
-    controller: Annotated[Controller, Depends(get_controller)],
-    session: Annotated[Session, Depends(get_session)],
+    controller: ControllerDep,
+    session: SessionDep,
     idempotency_key: Annotated[
         str | None,
         Header(alias="Idempotency-Key", min_length=1, max_length=200,
@@ -87,13 +70,13 @@ def submit_mission(
     if not created:
         response.headers["Idempotent-Replayed"] = "true"
     session.expire_all()
-    return repo.mission_summary(_mission(session, mission_id))
+    return repo.mission_summary(get_or_404(session, MissionRow, mission_id))
 
 
 @router.get("", operation_id="list_missions", response_model=MissionPage, responses={422: {"model": ErrorOut}},
             summary="List missions, newest first (keyset pagination)")
 def list_missions(
-    session: Annotated[Session, Depends(get_session)],
+    session: SessionDep,
     status: Annotated[MissionState | None, Query(description="only missions in this state")] = None,
     cursor: Annotated[int | None, Query(ge=1, le=MAX_ID, description="next_cursor of the previous page")] = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
@@ -106,36 +89,36 @@ def list_missions(
             summary="State and per-design progress (topologies done / budget, best rate, ETA)")
 def get_mission(
     mission_id: MissionId,
-    session: Annotated[Session, Depends(get_session)],
-    controller: Annotated[Controller, Depends(get_controller)],
+    session: SessionDep,
+    controller: ControllerDep,
 ) -> dict:
-    return repo.mission_detail(session, _mission(session, mission_id), controller.parallelism)
+    return repo.mission_detail(session, get_or_404(session, MissionRow, mission_id), controller.parallelism)
 
 
 @router.post("/{mission_id}/cancel", operation_id="cancel_mission", status_code=202, response_model=MissionSummary,
              responses={**_errors, 409: {"model": ErrorOut}}, summary="Cancel a mission")
 def cancel_mission(
     mission_id: MissionId,
-    controller: Annotated[Controller, Depends(get_controller)],
-    session: Annotated[Session, Depends(get_session)],
+    controller: ControllerDep,
+    session: SessionDep,
 ) -> dict:
     controller.cancel(mission_id)
     session.expire_all()
-    return repo.mission_summary(_mission(session, mission_id))
+    return repo.mission_summary(get_or_404(session, MissionRow, mission_id))
 
 
 @router.get("/{mission_id}/designs", operation_id="mission_designs", response_model=MissionDesigns, responses=_errors,
             summary="The designs of a mission (library and homogeneous baseline)")
-def mission_designs(mission_id: MissionId, session: Annotated[Session, Depends(get_session)]) -> dict:
-    m = _mission(session, mission_id)
+def mission_designs(mission_id: MissionId, session: SessionDep) -> dict:
+    m = get_or_404(session, MissionRow, mission_id)
     return {"mission_id": m.id, "items": repo.mission_designs(session, m)}
 
 
 @router.get("/{mission_id}/fleet", operation_id="mission_fleet", response_model=FleetOut,
             responses={**_errors, 409: {"model": ErrorOut}},
             summary="The optimal fleet, its mission time and the homogeneous table")
-def mission_fleet(mission_id: MissionId, session: Annotated[Session, Depends(get_session)]) -> dict:
-    m = _mission(session, mission_id)
+def mission_fleet(mission_id: MissionId, session: SessionDep) -> dict:
+    m = get_or_404(session, MissionRow, mission_id)
     if m.fleet is None:
         raise ConflictError(f"mission {mission_id} has no fleet: it is {m.state}"
                             + (f" ({m.reason})" if m.reason else ""))

@@ -9,7 +9,6 @@ import hashlib
 import tempfile
 import threading
 from pathlib import Path
-
 from typing import Annotated
 from urllib.parse import quote
 
@@ -22,16 +21,15 @@ from sqlalchemy.orm import Session
 from core.report.build import best_homogeneous, comparison, write_report
 from core.report.data import RunData
 from core.report.names import names_by_id
+from core.states import ACTIVE, TERMINAL
 from services.api.auth import COOKIE, authenticated, check_token, require_token, session_value
-from services.api.deps import get_session
+from services.api.deps import DesignId, MissionId, SessionDep, get_or_404
 from services.api.schemas import ErrorOut
 from services.db import repository as repo
+from services.db.tables import DesignRow, MissionRow
 from services.report_data import collect_run
 
 router = APIRouter(tags=["pages"])
-MAX_ID = 2**53  # as /v1
-MissionId = Annotated[int, PathParam(ge=1, le=MAX_ID, description="mission id")]
-DesignId = Annotated[int, PathParam(ge=1, le=MAX_ID, description="design id")]
 # Response (no media type) as the routes' class, so that the JSON error models are
 # documented as application/json and only the pages themselves as text/html.
 _html = {"description": "an HTML page", "content": {"text/html": {"schema": {"type": "string"}}}}
@@ -46,7 +44,7 @@ def _fmt(x, digits: int = 1) -> str:  # noqa: ANN001
     return "—" if x is None else (f"{x:.{digits}f}" if isinstance(x, (int, float)) else str(x))
 
 
-templates.env.globals["fmt"] = _fmt
+templates.env.globals.update(fmt=_fmt, active_states=ACTIVE, terminal_states=sorted(TERMINAL))
 
 
 def _report_dir(request: Request, mission_id: int, stamp: str) -> Path:
@@ -57,9 +55,7 @@ def _report_dir(request: Request, mission_id: int, stamp: str) -> Path:
 
 
 def _ensure_report(request: Request, session: Session, mission_id: int) -> Path:
-    m = repo.get_mission(session, mission_id)
-    if m is None:
-        raise HTTPException(404, f"no mission with id {mission_id}")
+    m = get_or_404(session, MissionRow, mission_id)
     if m.fleet is None:
         raise HTTPException(404, f"mission {mission_id} has no fleet yet (state {m.state})")
     out = _report_dir(request, mission_id, str(m.fleet.created_at))
@@ -113,7 +109,7 @@ def logout() -> RedirectResponse:
 
 @router.get("/", response_class=Response, operation_id="mission_list_page", responses=_page_responses,
             summary="Missions, with live progress")
-def mission_list(request: Request, session: Session = Depends(get_session)) -> HTMLResponse:
+def mission_list(request: Request, session: SessionDep) -> HTMLResponse:
     if (redirect := _sign_in(request)) is not None:
         return redirect
     summaries, _ = repo.list_missions(session, state=None, cursor=None, limit=100)
@@ -123,12 +119,10 @@ def mission_list(request: Request, session: Session = Depends(get_session)) -> H
 
 @router.get("/missions/{mission_id}", response_class=Response, operation_id="mission_page",
             responses=_page_responses, summary="A mission: progress, fleet, pictures, Table II")
-def mission_page(mission_id: MissionId, request: Request, session: Session = Depends(get_session)) -> HTMLResponse:
+def mission_page(mission_id: MissionId, request: Request, session: SessionDep) -> HTMLResponse:
     if (redirect := _sign_in(request)) is not None:
         return redirect
-    m = repo.get_mission(session, mission_id)
-    if m is None:
-        raise HTTPException(404, f"no mission with id {mission_id}")
+    m = get_or_404(session, MissionRow, mission_id)
     detail = repo.mission_detail(session, m)
     run = None
     if m.fleet is not None:
@@ -150,7 +144,7 @@ def mission_context(detail: dict, run: RunData | None) -> dict:
             responses={200: {"content": {"text/html": {}, "image/png": {}, "application/json": {}}},
                        401: {"model": ErrorOut}, 404: {"model": ErrorOut}, 422: {"model": ErrorOut}})
 def report_file(mission_id: MissionId, name: Annotated[str, PathParam(max_length=64)], request: Request,
-                session: Session = Depends(get_session)) -> FileResponse:
+                session: SessionDep) -> FileResponse:
     if name not in REPORT_FILES:
         raise HTTPException(404, f"no report file {name!r}")
     return FileResponse(_ensure_report(request, session, mission_id) / name)
@@ -158,10 +152,8 @@ def report_file(mission_id: MissionId, name: Annotated[str, PathParam(max_length
 
 @router.get("/designs/{design_id}", response_class=Response, operation_id="design_page",
             responses=_page_responses, summary="A design: picture, mesh, evaluations")
-def design_page(design_id: DesignId, request: Request, session: Session = Depends(get_session)) -> HTMLResponse:
+def design_page(design_id: DesignId, request: Request, session: SessionDep) -> HTMLResponse:
     if (redirect := _sign_in(request)) is not None:
         return redirect
-    d = repo.get_design(session, design_id)
-    if d is None:
-        raise HTTPException(404, f"no design with id {design_id}")
+    d = get_or_404(session, DesignRow, design_id)
     return templates.TemplateResponse(request, "design.html", {"d": repo.design_detail(session, d)})
