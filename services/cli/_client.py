@@ -1,13 +1,16 @@
-"""Shared by the service CLI commands: the HTTP client, the progress bar, the fleet tables."""
+"""Shared by the service CLI commands: the HTTP client, a mission's progress text, the fleet tables."""
 from __future__ import annotations
 
+import json
 import os
-import sys
+from collections.abc import Callable
+from functools import partial
 from typing import Any
 
-from core.constants import DAY_S
 from core.errors import AuvfleetError
+from core.states import MissionState
 
+from .progress import ProgressDisplay, plain_bar
 
 
 def default_server() -> str:
@@ -20,6 +23,23 @@ def default_server() -> str:
 def add_server_argument(parser) -> None:  # noqa: ANN001
     parser.add_argument("--server", default=None, metavar="URL",
                         help="API base URL (default: $AUVFLEET_SERVER or http://HOST:PORT from settings)")
+
+
+def add_mission_view(subparsers, name: str, help_text: str, path: str,  # noqa: ANN001
+                     text: Callable[[dict[str, Any]], str]) -> None:
+    """The subcommand `NAME ID [--server URL] [--json]`: GET /v1/missions/ID`path`, printed
+    as `text(body)` (or the API's JSON)."""
+    p = subparsers.add_parser(name, help=help_text)
+    p.add_argument("id", type=int, help="mission id")
+    add_server_argument(p)
+    p.add_argument("--json", action="store_true", help="print the API's JSON")
+    p.set_defaults(func=partial(_print_mission_view, path=path, text=text))
+
+
+def _print_mission_view(args, *, path: str, text: Callable[[dict[str, Any]], str]) -> int:  # noqa: ANN001
+    body = request("GET", args.server, f"/v1/missions/{args.id}{path}").json()
+    print(json.dumps(body, indent=2) if args.json else text(body))
+    return 0
 
 
 def auth_headers() -> dict[str, str]:
@@ -60,43 +80,34 @@ def _duration(seconds: float | None) -> str:
     return f"{h}h{m:02d}m" if h else (f"{m}m{s:02d}s" if m else f"{s}s")
 
 
-def progress_line(detail: dict[str, Any], width: int = 30) -> str:
-    """`[#####.....] 12/40 topologies · 1/4 designs · best 1.23 m²/s · ETA 1m20s · running`."""
+def progress_fraction(detail: dict[str, Any]) -> tuple[int, int]:
+    """(done, total) of a mission's bar: its topologies, full once the library is finished."""
     p = detail["progress"]
     total = max(p["topologies_budget"], 1)
     done = min(p["topologies_done"], total)
-    if detail["state"] in ("succeeded", "solving_fleet"):
+    if detail["state"] in (MissionState.succeeded, MissionState.solving_fleet):
         done = total
-    filled = int(width * done / total)
+    return done, total
+
+
+def progress_text(detail: dict[str, Any]) -> str:
+    """`12/40 topologies · 1/4 designs · best 1.23 m²/s · ETA 1m20s · running`."""
+    p = detail["progress"]
     best = [d["best_rate_m2s"] for d in p["designs"] if d["best_rate_m2s"] is not None]
     best_text = f"best {max(best):.3g} m²/s" if best else "best -"
-    return (f"[{'#' * filled}{'.' * (width - filled)}] {p['topologies_done']}/{p['topologies_budget']} "
+    return (f"{p['topologies_done']}/{p['topologies_budget']} "
             f"topologies · {p['designs_done']}/{p['designs_total']} designs · {best_text} · "
             f"ETA {_duration(p['eta_s'])} · {detail['state']}")
 
 
-class ProgressBar:
-    """A one-line bar redrawn in place on a terminal, one line per change otherwise."""
+def progress_line(detail: dict[str, Any]) -> str:
+    """`[#####.....] 12/40 topologies · 1/4 designs · best 1.23 m²/s · ETA 1m20s · running`."""
+    return f"{plain_bar(*progress_fraction(detail))} {progress_text(detail)}"
 
-    def __init__(self, stream=sys.stderr):  # noqa: ANN001
-        self.stream = stream
-        self.tty = stream.isatty()
-        self.last = ""
 
-    def show(self, line: str) -> None:
-        if line == self.last:
-            return
-        self.last = line
-        if self.tty:
-            self.stream.write("\r\033[K" + line)
-        else:
-            self.stream.write(line + "\n")
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.tty and self.last:
-            self.stream.write("\n")
-            self.stream.flush()
+def show_progress(display: ProgressDisplay, detail: dict[str, Any]) -> None:
+    """A mission's progress (its API detail) on the CLI's progress display."""
+    display.update(*progress_fraction(detail), progress_text(detail))
 
 
 def status_table(detail: dict[str, Any]) -> str:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import textwrap
 import time
 from pathlib import Path
@@ -17,7 +16,7 @@ from core.design.topology_search import no_design_reason, search
 from core.errors import InfeasibleError, InputError
 from core.mission.spec import load_mission
 
-BAR_WIDTH = 24
+from .progress import ProgressDisplay
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -44,13 +43,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _bar(done: int, budget: int, best: float | None, best_sortie: float | None, elapsed: float) -> str:
-    frac = done / budget if budget else 1.0
-    filled = int(round(BAR_WIDTH * frac))
+def _progress_text(done: int, budget: int, best: float | None, best_sortie: float | None, elapsed: float) -> str:
+    """`3/10 topologies, best survey rate 1.23 m²/s (r_survey 45.6), ETA 12 s`."""
     eta = elapsed / done * (budget - done) if done else float("nan")
     best_txt = "-" if best is None else f"{best_sortie:.2f} m²/s (r_survey {best:.1f})"
-    return (f"\r[{'#' * filled}{'.' * (BAR_WIDTH - filled)}] {done}/{budget} topologies, "
-            f"best survey rate {best_txt}, ETA {eta:.0f} s ")
+    return f"{done}/{budget} topologies, best survey rate {best_txt}, ETA {eta:.0f} s"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -64,15 +61,19 @@ def run(args: argparse.Namespace) -> int:
     best, records = None, []
     gen = search(mission, args.mass, args.depth, topologies=args.topologies, seed=args.seed,
                  slsqp_max_iter=args.slsqp_max_iter, wall_time_s=args.wall_time, evaluator=args.evaluator)
-    for rec in gen:
-        records.append(rec)
-        if rec.design is not None:
-            best = rec.design
-        if not args.quiet and rec.topology_hash:
-            print(_bar(rec.index + 1, rec.budget, rec.best_so_far_m2s, rec.best_sortie_rate_m2s,
-                       time.perf_counter() - t0), end="", file=sys.stderr, flush=True)
-    if not args.quiet:
-        print(file=sys.stderr)
+    display = None if args.quiet else ProgressDisplay()
+    try:
+        for rec in gen:
+            records.append(rec)
+            if rec.design is not None:
+                best = rec.design
+            if display is not None and rec.topology_hash:
+                done = rec.index + 1
+                display.update(done, rec.budget, _progress_text(done, rec.budget, rec.best_so_far_m2s,
+                                                                rec.best_sortie_rate_m2s, time.perf_counter() - t0))
+    finally:
+        if display is not None:
+            display.close()
     if best is None:
         raise InfeasibleError(no_design_reason(records, args.mass, args.depth))
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -24,22 +24,20 @@ def register(subparsers) -> None:  # noqa: ANN001
 
 
 def run(args) -> int:  # noqa: ANN001
-    from sqlalchemy import select
-
     from dataclasses import replace
 
     from core.mission.spec import load_mission
     from core.report.build import write_report
-    from services.report_data import collect_run
-    from services.controller import ACTIVE_STATES, Controller, spec_hash
+    from services.controller import Controller
     from services.db import repository as repo
     from services.db.engine import open_database
     from services.db.migrate import upgrade
-    from services.db.tables import MissionRow
     from services.ray_runtime import shutdown_ray
+    from services.report_data import collect_run
     from services.settings import Settings
 
-    from ._client import ProgressBar, fleet_text, progress_line
+    from ._client import fleet_text, show_progress
+    from .progress import ProgressDisplay
 
     mission = load_mission(args.mission)
     overrides = {k: v for k, v in {"db_path": args.db, "ray_address": args.ray_address}.items() if v}
@@ -49,24 +47,21 @@ def run(args) -> int:  # noqa: ANN001
     controller = Controller(db, settings)
     started = time.perf_counter()
     controller.start(background=False)
-    digest = spec_hash(mission.model_dump(mode="json"))
-    with db.read_session() as s:
-        unfinished = s.scalars(select(MissionRow.id).where(
-            MissionRow.spec_hash == digest, MissionRow.state.in_(ACTIVE_STATES)).order_by(MissionRow.id)).first()
+    unfinished = controller.unfinished_mission(mission)
     mission_id = unfinished if unfinished is not None else controller.submit(mission)[0]
     print(f"mission {mission_id} ({'resumed' if unfinished else 'new'}), database {settings.database_url}",
           file=sys.stderr)
-    bar = ProgressBar()
+    display = ProgressDisplay()
 
     def show() -> None:
         with db.read_session() as s:
-            bar.show(progress_line(repo.mission_detail(s, repo.get_mission(s, mission_id), controller.parallelism)))
+            show_progress(display, repo.mission_detail(s, repo.get_mission(s, mission_id), controller.parallelism))
 
     parallelism = controller.parallelism
     try:
         state = controller.run_until_done(mission_id, on_progress=show)
     finally:
-        bar.close()
+        display.close()
         controller.stop()
         shutdown_ray(settings)
     wall = time.perf_counter() - started

@@ -5,7 +5,10 @@ import json
 import sys
 import time
 
-from ._client import ProgressBar, add_server_argument, progress_line, request
+from core.states import TERMINAL, MissionState
+
+from ._client import add_server_argument, request, show_progress
+from .progress import ProgressDisplay
 
 
 def register(subparsers) -> None:  # noqa: ANN001
@@ -19,16 +22,13 @@ def register(subparsers) -> None:  # noqa: ANN001
 
 
 def follow(server: str | None, mission_id: int, poll_s: float) -> dict:
-    bar = ProgressBar()
-    try:
+    with ProgressDisplay() as display:
         while True:
             detail = request("GET", server, f"/v1/missions/{mission_id}").json()
-            bar.show(progress_line(detail))
-            if detail["state"] in ("succeeded", "failed", "cancelled"):
+            show_progress(display, detail)
+            if detail["state"] in TERMINAL:
                 return detail
             time.sleep(poll_s)
-    finally:
-        bar.close()
 
 
 def run(args) -> int:  # noqa: ANN001
@@ -44,7 +44,7 @@ def run(args) -> int:  # noqa: ANN001
         return 0
     detail = follow(args.server, summary["id"], args.poll)
     print(f"mission {detail['id']} {detail['state']}" + (f": {detail['reason']}" if detail.get("reason") else ""))
-    if detail["state"] == "succeeded":
+    if detail["state"] == MissionState.succeeded:
         fleet = request("GET", args.server, f"/v1/missions/{detail['id']}/fleet").json()
         print(f"mission time {fleet['mission_time_days']:.1f} days; "
               f"fleet {json.dumps({k: v for k, v in fleet['counts'].items() if v})}")
