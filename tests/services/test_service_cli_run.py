@@ -42,7 +42,7 @@ def test_run_prints_fleet_time_and_table_ii_then_reuses_the_library(tmp_path):
     again = subprocess.run([*CLI, "run", str(path), "--db", str(db)], env=_env(),
                            capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr[-3000:]
-    # (The cache key holds a hash of core/: an edit to core/ between the runs recomputes.)
+    # (The cache key holds a hash of the design code in core/: an edit to it between the runs recomputes.)
     assert float(re.search(r"Mission time: ([\d.]+) days", again.stdout).group(1)) == days, again.stdout
     with sqlite3.connect(db) as conn:
         assert conn.execute("SELECT SUM(submissions) FROM designs").fetchone()[0] == submissions, \
