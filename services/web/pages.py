@@ -73,6 +73,12 @@ def _sign_in(request: Request) -> RedirectResponse | None:
     return RedirectResponse(f"/login?next={quote(target, safe='')}", status_code=303)
 
 
+def _page(path: str, operation_id: str, summary: str):  # noqa: ANN202
+    """The route of an HTML page (its JSON errors documented as such)."""
+    return router.get(path, response_class=Response, operation_id=operation_id, responses=_page_responses,
+                      summary=summary)
+
+
 def _safe_next(target: str) -> str:
     """Only a path on this server (no scheme, no host, no //): never an open redirect."""
     ok = target.startswith("/") and not target.startswith("//") and "\\" not in target and len(target) <= 2000
@@ -107,8 +113,7 @@ def logout() -> RedirectResponse:
     return response
 
 
-@router.get("/", response_class=Response, operation_id="mission_list_page", responses=_page_responses,
-            summary="Missions, with live progress")
+@_page("/", "mission_list_page", "Missions, with live progress")
 def mission_list(request: Request, session: SessionDep) -> HTMLResponse:
     if (redirect := _sign_in(request)) is not None:
         return redirect
@@ -117,8 +122,7 @@ def mission_list(request: Request, session: SessionDep) -> HTMLResponse:
     return templates.TemplateResponse(request, "missions.html", {"missions": rows})
 
 
-@router.get("/missions/{mission_id}", response_class=Response, operation_id="mission_page",
-            responses=_page_responses, summary="A mission: progress, fleet, pictures, Table II")
+@_page("/missions/{mission_id}", "mission_page", "A mission: progress, fleet, pictures, Table II")
 def mission_page(mission_id: MissionId, request: Request, session: SessionDep) -> HTMLResponse:
     if (redirect := _sign_in(request)) is not None:
         return redirect
@@ -150,8 +154,7 @@ def report_file(mission_id: MissionId, name: Annotated[str, PathParam(max_length
     return FileResponse(_ensure_report(request, session, mission_id) / name)
 
 
-@router.get("/designs/{design_id}", response_class=Response, operation_id="design_page",
-            responses=_page_responses, summary="A design: picture, mesh, evaluations")
+@_page("/designs/{design_id}", "design_page", "A design: picture, mesh, evaluations")
 def design_page(design_id: DesignId, request: Request, session: SessionDep) -> HTMLResponse:
     if (redirect := _sign_in(request)) is not None:
         return redirect
