@@ -673,7 +673,8 @@ class Controller:
             if stream.cancel_requested_at is not None:
                 status, error = DesignStatus.cancelled, "cancelled"
             else:
-                status, error = DesignStatus.failed, f"{type(cause).__name__}: {str(cause).strip().splitlines()[-1] if str(cause).strip() else ''}"
+                last = str(cause).strip().splitlines()[-1] if str(cause).strip() else ""
+                status, error = DesignStatus.failed, f"{type(cause).__name__}: {last}"
         except ray.exceptions.RayError as exc:  # worker died more often than the retries allow
             if stream.cancel_requested_at is not None:
                 status, error = DesignStatus.cancelled, "cancelled"
