@@ -65,7 +65,9 @@ from sqlalchemy.orm import Session
 
 from core.constants import DAY_S
 from core.design.dominance import Cell, best_floor, inherited
+from core.design.records import CandidateRecord, DesignRecord, TopologyRecord
 from core.errors import AuvfleetError, InfeasibleError, InputError
+from core.fleet.candidate import Candidate
 from core.mission.spec import Mission as MissionSpec
 from core.mission.spec import mission_from_dict
 
@@ -92,7 +94,6 @@ WORKING_STATES = ("running", "refining")  # design searches (and refine steps) a
 # Errors of the database itself, not of one mission: the step fails and is retried.
 DATABASE_DOWN = (OperationalError, PoolTimeout)
 FINISHED_DESIGN_STATES = ("succeeded", "infeasible", "failed")
-GRAPH_KEYS = ("format", "nodes", "edges", "next_id", "derivation", "grammar_version")
 # /healthz reports the controller degraded after this many failed steps in a row.
 FAILING_AFTER_STEPS = 3
 REASON_CHARS = 300  # a stored reason is cut to this length
@@ -530,14 +531,14 @@ class Controller:
             d = rows[cell]
             if d.status not in ("succeeded", "infeasible"):
                 continue
-            below = [(c, r.design_json) for c, r in rows.items()
+            below = [(c, DesignRecord.model_validate(r.design_json)) for c, r in rows.items()
                      if cell.dominates(c) and r.status == "succeeded" and r.design_json]
-            pick = best_floor(cell, d.design_json if d.status == "succeeded" else None, below)
+            own = DesignRecord.model_validate(d.design_json) if d.status == "succeeded" and d.design_json else None
+            pick = best_floor(cell, own, below)
             if pick is None:
                 continue
             donor = rows[pick[0]]
-            _store_best(d, {"design": inherited(pick[1], pick[0]), "topology_hash": donor.topology_hash,
-                            "explanation": donor.explanation})
+            _store_best(d, inherited(pick[1], pick[0]))
             d.mesh_stl, d.mesh_glb, d.image_png = donor.mesh_stl, donor.mesh_glb, donor.image_png
             d.best_rate_m2s = donor.survey_rate_m2s
             d.status, d.error = "succeeded", None
@@ -688,38 +689,36 @@ class Controller:
             d = s.get(DesignRow, design_id)
             kind = message.get("type")
             if kind == "topology":
-                rec = message["record"]
+                rec = TopologyRecord.model_validate(message["record"])
                 exists = s.scalar(
                     select(func.count(EvaluationRow.id)).where(
-                        EvaluationRow.design_id == design_id, EvaluationRow.index == rec["index"]
+                        EvaluationRow.design_id == design_id, EvaluationRow.index == rec.index
                     )
                 )
                 if not exists:
                     s.add(EvaluationRow(
-                        design_id=design_id, index=rec["index"], topology_hash=rec["topology_hash"],
-                        explanation=rec["explanation"], feasible=bool(rec["feasible"]),
-                        survey_rate_m2s=rec.get("survey_rate_m2s"), objective=rec.get("objective"),
-                        max_violation=rec.get("max_violation"), iterations=rec.get("iterations") or 0,
-                        nlopt_code=rec.get("nlopt_code"), wall_s=rec.get("wall_s") or 0.0,
-                        reason=rec.get("reason"), best_so_far_m2s=rec.get("best_so_far_m2s"),
-                        new_best=rec.get("design") is not None,
+                        design_id=design_id, index=rec.index, topology_hash=rec.topology_hash,
+                        explanation=rec.explanation, feasible=rec.feasible,
+                        survey_rate_m2s=rec.survey_rate_m2s, objective=rec.objective,
+                        max_violation=rec.max_violation, iterations=rec.iterations,
+                        nlopt_code=rec.nlopt_code, wall_s=rec.wall_s,
+                        reason=rec.reason, best_so_far_m2s=rec.best_so_far_m2s,
+                        new_best=rec.design is not None,
                     ))
                     s.flush()
                 d.topologies_done = s.scalar(
                     select(func.count(EvaluationRow.id)).where(EvaluationRow.design_id == design_id)
                 )
-                d.budget = rec.get("budget") or d.budget
-                if rec.get("best_so_far_m2s") is not None:
-                    d.best_rate_m2s = rec["best_so_far_m2s"]
+                d.budget = rec.budget or d.budget
+                if rec.best_so_far_m2s is not None:
+                    d.best_rate_m2s = rec.best_so_far_m2s
                 d.worker_pid, d.worker_node = message.get("pid"), message.get("node")
-                if rec.get("design") is not None:
-                    _store_best(d, rec)
+                if rec.design is not None:
+                    _store_best(d, rec.design)
             elif kind == "leaders":
                 d.leaders = message.get("designs") or []
             elif kind == "result":
-                design = message["design"]
-                _store_best(d, {"design": design, "topology_hash": design.get("topology_hash"),
-                                "explanation": design.get("explanation")})
+                _store_best(d, DesignRecord.model_validate(message["design"]))
             elif kind == "artifacts":
                 d.mesh_stl, d.mesh_glb, d.image_png = message.get("stl"), message.get("glb"), message.get("png")
                 if message.get("error"):
@@ -848,28 +847,22 @@ def refine_inputs(m: MissionRow, d: DesignRow) -> tuple[dict[str, Any] | None, l
     return own, [donors[c] for c in sorted(donors)]
 
 
-def _store_best(d: DesignRow, rec: dict[str, Any]) -> None:
-    design = rec["design"]
-    candidate = design.get("candidate") or {}
-    d.design_json = design
-    d.graph = design.get("graph") or {k: design[k] for k in GRAPH_KEYS if k in design}
-    d.theta = design.get("theta")
-    d.metrics = design.get("metrics")
-    d.candidate = candidate
-    d.topology_hash = rec.get("topology_hash")
-    d.explanation = rec.get("explanation")
-    d.survey_rate_m2s = candidate.get("survey_rate_m2s", rec.get("survey_rate_m2s"))
-    d.mass_kg = candidate.get("mass_kg")
+def _store_best(d: DesignRow, design: DesignRecord) -> None:
+    """A design row's result: the record as JSON, and its fields the API lists and queries."""
+    d.design_json = design.model_dump(mode="json")
+    d.graph = design.graph()
+    d.theta = dict(design.theta)
+    d.metrics = dict(design.metrics)
+    d.candidate = design.candidate.model_dump(mode="json")
+    d.topology_hash = design.topology_hash
+    d.explanation = design.explanation
+    d.survey_rate_m2s = design.candidate.survey_rate_m2s
+    d.mass_kg = design.candidate.mass_kg
 
 
-def candidate_of(d: DesignRow) -> Any:
+def candidate_of(d: DesignRow) -> Candidate:
     """The fleet solver's Candidate for a stored design (id = the design id as text)."""
-    from core.fleet.candidate import Candidate
-
-    c = dict(d.candidate or {})
-    c["id"] = str(d.id)
-    c.setdefault("depth_m", d.depth_m)
-    return Candidate.from_mapping(c)
+    return Candidate.from_record(CandidateRecord.model_validate(d.candidate), id=str(d.id))
 
 
 def solve_mission_fleet(spec: MissionSpec, pairs: list[tuple[DesignTaskRow, DesignRow]]) -> dict[str, Any]:
@@ -893,10 +886,7 @@ def solve_mission_fleet(spec: MissionSpec, pairs: list[tuple[DesignTaskRow, Desi
         "counts": {e.design_id: int(e.count) for e in solution.fleet},
         "sorties": {e.design_id: int(e.sorties_per_vehicle) for e in solution.fleet},
         "schedule": jsonable(solution.schedule),
-        "solution": {**solution.to_json(), "mission_time_s": float(solution.mission_time_s),
-                     "lower_bound_s": float(solution.lower_bound_s),
-                     "total_mass_kg": float(solution.total_mass_kg),
-                     "fleet_entries": jsonable(solution.fleet)},
+        "solution": solution.record().model_dump(mode="json"),
         "candidates": [c.to_dict() for c in candidates],
         "homogeneous": homogeneous_rows(spec, [(t, d) for t, d in pairs if t.kind == "homogeneous"]),
         "excluded": excluded + [{"design_id": x.design_id, "reason": x.reason, "status": "excluded"}

@@ -4,7 +4,9 @@ from __future__ import annotations
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
+from core.design.records import DesignRecord
 from core.errors import InputError
+from core.fleet.record import FleetRecord
 from core.report.data import DesignEntry, RunData
 from services.db.tables import DesignTaskRow, MissionRow, EvaluationRow
 
@@ -29,22 +31,22 @@ def collect_run(session: Session, mission_id: int) -> RunData:
             if d is not None and d is not search:
                 wall += sum(e.wall_s for e in session.scalars(
                     select(EvaluationRow).where(EvaluationRow.design_id == d.id)))
-        candidate = dict(d.candidate) if d is not None and d.candidate else None
-        if candidate is not None:
-            candidate["id"] = str(d.id)  # the fleet solver names designs by their database id
+        record = DesignRecord.model_validate(d.design_json) if d is not None and d.design_json else None
+        # the fleet solver names designs by their database id
+        candidate = None if record is None else record.candidate.model_copy(update={"id": str(d.id)})
         entries.append(DesignEntry(
             id=str(d.id) if d is not None else f"task{t.id}",
             kind=t.kind, mass_limit_kg=t.mass_limit_kg, depth_m=t.depth_m,
             status=d.status if d is not None else "pending", vehicle_count=t.vehicle_count,
-            candidate=candidate, design=d.design_json if d is not None else None,
+            candidate=None if candidate is None else candidate.model_dump(mode="json"),
+            design=None if record is None else record.model_dump(mode="json"),
             explanation=d.explanation if d is not None else None, error=d.error if d is not None else None,
             topologies=len(convergence), convergence=convergence, wall_s=wall,
         ))
     fleet = None
     homogeneous: tuple[dict, ...] = ()
     if m.fleet is not None:
-        fleet = dict(m.fleet.solution)
-        fleet.setdefault("solver", {"seconds": m.fleet.solver_s})
+        fleet = FleetRecord.model_validate(m.fleet.solution).model_dump(mode="json")
         homogeneous = tuple({**r, "n": r.get("n", r.get("vehicle_count"))} for r in m.fleet.homogeneous)
     wall_s = None
     if m.started_at is not None and m.finished_at is not None:

@@ -11,12 +11,15 @@ not, the controller force-kills the worker after a grace period.
 `design_refine` is the monotone-library step of one cell (core.design.dominance.refine),
 streamed the same way.
 
-Messages (plain dicts, so the controller needs no class from here):
-- {"type": "topology", "record": TopologyRecord as JSON (without `feasible_design`), "pid", "node"}
-- {"type": "leaders", "designs": [design JSON, best first]}  (a search's best K, before "end")
-- {"type": "result", "design": design JSON}  (refine: the cell's final design, before "end")
+Messages (plain dicts; the records of core.design.records as `model_dump(mode="json")`, which
+the controller validates back):
+- {"type": "topology", "record": TopologyRecord (without `feasible_design`), "pid", "node"}
+- {"type": "leaders", "designs": [DesignRecord, best first]}  (a search's best K, before "end")
+- {"type": "result", "design": DesignRecord}  (refine: the cell's final design, before "end")
 - {"type": "artifacts", "stl", "glb", "png" (bytes or None), "error"}  (best design only)
 - {"type": "end", "status": "succeeded" | "infeasible", "reason", "pid", "node"}
+A refine task's inputs come the other way, as JSON too: the cell's own design and its donors'
+leaders (DesignRecord), validated here.
 An exception in the search fails the task (not retried: Ray retries worker death only).
 """
 from __future__ import annotations
@@ -26,9 +29,12 @@ import queue
 import socket
 import threading
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import ray
+
+if TYPE_CHECKING:  # annotations only: the tasks import core where they run, as below
+    from core.design.records import DesignRecord
 
 # How long the relay waits for the search thread after a stop request.
 STOP_JOIN_S = 30.0
@@ -83,15 +89,18 @@ def relay(
         thread.join(stop_join_s)
 
 
-def design_artifacts(design: dict[str, Any], depth_m: float, render: bool) -> dict[str, Any]:
-    """Mesh (STL, GLB) and picture (PNG) of a best design; errors are reported, not raised."""
+def design_artifacts(design: DesignRecord, render: bool) -> dict[str, Any]:
+    """Mesh (STL, GLB) and picture (PNG) of a best design at its depth rating; errors are
+    reported, not raised."""
     out: dict[str, Any] = {"type": "artifacts", "stl": None, "glb": None, "png": None, "error": None}
     try:
-        from workers.artifacts import mesh_bytes, render_png
+        from core.design.record_vehicle import RecordedVehicle
+        from workers.artifacts import render_png
 
-        out["stl"], out["glb"] = mesh_bytes(design, depth_m)
+        vehicle = RecordedVehicle.of(design)
+        out["stl"], out["glb"] = vehicle.mesh("stl"), vehicle.mesh("glb")
         if render:
-            out["png"] = render_png(design, depth_m)
+            out["png"] = render_png(vehicle, design.candidate.survey_rate_m2s)
     except Exception as exc:  # noqa: BLE001 - a design without a picture is still a design
         out["error"] = f"{type(exc).__name__}: {exc}"
     return out
@@ -105,18 +114,17 @@ def search_messages(
     render: bool = True,
 ) -> Iterator[dict[str, Any]]:
     """The message stream of one design search (the body of the Ray task)."""
+    from core.design.dominance import top_k
     from core.design.topology_search import no_design_reason, search
     from core.errors import InfeasibleError
     from core.mission.spec import Mission
 
-    from core.design.dominance import top_k
-
     mission = Mission.model_validate(mission_spec)
     where = {"pid": os.getpid(), "node": socket.gethostname()}
-    best: dict[str, Any] | None = None
+    best: DesignRecord | None = None
     records = []
     k = mission.search.refine_top_k
-    leaders: list[dict[str, Any]] = []
+    leaders: list[DesignRecord] = []
 
     def produce(should_stop: Callable[[], bool]) -> Iterator[Any]:
         return search(mission, mass_limit_kg, depth_m, should_stop=should_stop)
@@ -139,12 +147,12 @@ def search_messages(
     finally:
         stream.close()  # on cancellation: stop and join the search thread now
     if k:
-        yield {"type": "leaders", "designs": leaders}
+        yield {"type": "leaders", "designs": [d.model_dump(mode="json") for d in leaders]}
     if best is None:
         reason = no_design_reason(records, mass_limit_kg, depth_m)
         yield {"type": "end", "status": "infeasible", "reason": reason, **where}
         return
-    yield design_artifacts(best, depth_m, render)
+    yield design_artifacts(best, render)
     yield {"type": "end", "status": "succeeded", "reason": None, **where}
 
 
@@ -173,21 +181,24 @@ def refine_messages(
 ) -> Iterator[dict[str, Any]]:
     """The message stream of one cell's monotone-library step (the body of `design_refine`).
 
-    `own`: the cell's search result (design JSON or None); `donors`: the comparable cells,
-    each {"mass_limit_kg", "depth_m", "leaders": [design JSON]}. The floors are the
-    controller's, after every cell is refined."""
+    `own`: the cell's search result (a DesignRecord's JSON, or None); `donors`: the comparable
+    cells, each {"mass_limit_kg", "depth_m", "leaders": [DesignRecord JSON]}. The floors are
+    the controller's, after every cell is refined."""
     from core.design.dominance import Cell, Donor, refine
+    from core.design.records import DesignRecord
     from core.design.topology_problem import DesignTask
     from core.mission.spec import Mission
 
     mission = Mission.model_validate(mission_spec)
     where = {"pid": os.getpid(), "node": socket.gethostname()}
     task = DesignTask.from_mission(mission, mass_limit_kg, depth_m)
-    cells = [Donor(Cell(float(d["mass_limit_kg"]), float(d["depth_m"])), tuple(d.get("leaders") or ())) for d in donors]
-    best = own
+    own_record = DesignRecord.model_validate(own) if own else None
+    cells = [Donor(Cell(float(d["mass_limit_kg"]), float(d["depth_m"])),
+                   tuple(DesignRecord.model_validate(x) for x in d.get("leaders") or ())) for d in donors]
+    best = own_record
 
     def produce(should_stop: Callable[[], bool]) -> Iterator[Any]:
-        return refine(task, own, cells, mission.search.refine_top_k, local_rounds=mission.search.local_rounds,
+        return refine(task, own_record, cells, mission.search.refine_top_k, local_rounds=mission.search.local_rounds,
                       max_iter=mission.search.slsqp_max_iter, should_stop=should_stop)
 
     stream = relay(produce)
@@ -204,8 +215,8 @@ def refine_messages(
         yield {"type": "end", "status": "infeasible", **where,
                "reason": "no feasible design in this cell's search, its warm starts or its local search"}
         return
-    yield {"type": "result", "design": best}
-    yield design_artifacts(best, depth_m, render)
+    yield {"type": "result", "design": best.model_dump(mode="json")}
+    yield design_artifacts(best, render)
     yield {"type": "end", "status": "succeeded", "reason": None, **where}
 
 

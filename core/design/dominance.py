@@ -25,15 +25,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any, Callable, Iterator
+from typing import Callable, Iterator
 
 from core.design.continuous import optimize_topology
 from core.design.local import local_search
+from core.design.records import DesignRecord, InheritedFrom, TopologyRecord, design_record, sortie_rate
 from core.design.topology_problem import DesignTask
-from core.design.records import TopologyRecord
-from core.design.topology_search import design_json
 from core.errors import AuvfleetError
-from core.grammar import Design
 
 MASS_RTOL = 1e-6  # a floor's mass may exceed the limit by this (the search's mass tolerance)
 
@@ -56,20 +54,11 @@ def dominated(cell: Cell, cells: list[Cell]) -> list[Cell]:
     return sorted({c for c in cells if cell.dominates(c)})
 
 
-def sortie_rate(design: dict[str, Any] | None) -> float | None:
-    if not design:
-        return None
-    rate = (design.get("candidate") or {}).get("sortie_rate_m2s")
-    return float(rate) if isinstance(rate, (int, float)) else None
-
-
-def top_k(designs: list[dict[str, Any]], k: int) -> list[dict[str, Any]]:
+def top_k(designs: list[DesignRecord], k: int) -> list[DesignRecord]:
     """The k best designs by sortie rate, one per topology (its best θ); ties keep the earlier."""
-    best: dict[str, dict[str, Any]] = {}
+    best: dict[str, DesignRecord] = {}
     for d in designs:
-        h, r = d.get("topology_hash"), sortie_rate(d)
-        if h is None or r is None:
-            continue
+        h, r = d.topology_hash, sortie_rate(d)
         if h not in best or r > sortie_rate(best[h]):
             best[h] = d
     ranked = sorted(best.values(), key=lambda d: -sortie_rate(d))
@@ -82,30 +71,28 @@ class Donor:
     dominates the refined cell offers its search's best only)."""
 
     cell: Cell
-    leaders: tuple[dict[str, Any], ...] = ()
+    leaders: tuple[DesignRecord, ...] = ()
 
 
-def warm_starts(donors: list[Donor], k: int) -> list[tuple[Cell, dict[str, Any]]]:
+def warm_starts(donors: list[Donor], k: int) -> list[tuple[Cell, DesignRecord]]:
     """Each donor's best k topologies, deduplicated by topology across donors keeping the
     highest rate; deterministic order (donor cell, then rank)."""
-    picked: dict[str, tuple[Cell, dict[str, Any]]] = {}
+    picked: dict[str, tuple[Cell, DesignRecord]] = {}
     for donor in sorted(donors, key=lambda d: d.cell):
         for d in top_k(list(donor.leaders), k):
-            h = d["topology_hash"]
+            h = d.topology_hash
             if h not in picked or sortie_rate(d) > sortie_rate(picked[h][1]):
                 picked[h] = (donor.cell, d)
     return sorted(picked.values(), key=lambda cd: (cd[0], -sortie_rate(cd[1])))
 
 
-def feasible_floor(design: dict[str, Any], cell: Cell) -> bool:
+def feasible_floor(design: DesignRecord, cell: Cell) -> bool:
     """A dominated cell's design, as it is, is feasible here: light enough and rated deep enough."""
-    c = design.get("candidate") or {}
-    mass, depth = c.get("mass_kg"), c.get("depth_m")
-    return (isinstance(mass, (int, float)) and isinstance(depth, (int, float))
-            and mass <= cell.mass_limit_kg * (1 + MASS_RTOL) and depth >= cell.depth_m)
+    c = design.candidate
+    return c.mass_kg <= cell.mass_limit_kg * (1 + MASS_RTOL) and c.depth_m >= cell.depth_m
 
 
-def refine(task: DesignTask, own: dict[str, Any] | None, donors: list[Donor], k: int, *,
+def refine(task: DesignTask, own: DesignRecord | None, donors: list[Donor], k: int, *,
            local_rounds: int = 0, max_iter: int = 1000,
            should_stop: Callable[[], bool] | None = None) -> Iterator[TopologyRecord]:
     """Warm starts and the local search for `task`'s cell (module docstring): one record per
@@ -119,35 +106,31 @@ def refine(task: DesignTask, own: dict[str, Any] | None, donors: list[Donor], k:
         if should_stop is not None and should_stop():
             return
         t0 = time.perf_counter()
-        common = dict(index=index, budget=budget, topology_hash=start["topology_hash"],
-                      explanation=f"{start.get('explanation', '')} (warm start from {source.label()})")
+        common = dict(index=index, budget=budget, topology_hash=start.topology_hash,
+                      explanation=f"{start.explanation} (warm start from {source.label()})")
         index += 1
         try:
-            design = Design.from_json(start)
+            design = start.to_design()
             res = optimize_topology(design, task, max_iter=max_iter, should_stop=should_stop,
                                     theta0=dict(design.theta))
         except (AuvfleetError, ValueError, ArithmeticError, RuntimeError) as exc:
-            yield TopologyRecord(**common, feasible=False, reason=f"{type(exc).__name__}: {exc}",
-                                 wall_s=time.perf_counter() - t0, best_sortie_rate_m2s=best_rate)
+            yield TopologyRecord.failed(exc, t0, **common, best_sortie_rate_m2s=best_rate)
             continue
         rate = res.metrics.get("sortie_rate_m2s") if res.feasible else None
         design_out = None
         if rate is not None and (best_rate is None or rate > best_rate):
-            best = design_out = design_json(design, res, task)
+            best = design_out = design_record(design, res, task)
             best_rate = rate
-        yield TopologyRecord(
-            **common, feasible=res.feasible, survey_rate_m2s=res.metrics.get("r_survey_m2s") if res.feasible else None,
-            sortie_rate_m2s=rate, objective=res.objective, max_violation=res.max_violation,
-            iterations=res.iterations, nlopt_code=res.nlopt_code, wall_s=res.wall_s, reason=res.reason,
-            best_so_far_m2s=(best or {}).get("candidate", {}).get("survey_rate_m2s"),
-            best_sortie_rate_m2s=best_rate, design=design_out)
+        best_survey = None if best is None else best.candidate.survey_rate_m2s
+        yield TopologyRecord.evaluated(res, **common, best_so_far_m2s=best_survey, best_sortie_rate_m2s=best_rate,
+                                       design=design_out)
         if res.reason == "cancelled":
             return
     yield from local_search(task, best, local_rounds, index=index, max_iter=max_iter, should_stop=should_stop)
 
 
-def best_floor(cell: Cell, own: dict[str, Any] | None,
-               below: list[tuple[Cell, dict[str, Any]]]) -> tuple[Cell, dict[str, Any]] | None:
+def best_floor(cell: Cell, own: DesignRecord | None,
+               below: list[tuple[Cell, DesignRecord]]) -> tuple[Cell, DesignRecord] | None:
     """The floor `cell` adopts: the refined design, of a cell it dominates, with the highest
     sortie rate above `own`'s that is feasible here as it is (`feasible_floor`); None if
     none beats `own`. Ties keep the earlier cell (sorted), so the choice is deterministic."""
@@ -159,9 +142,10 @@ def best_floor(cell: Cell, own: dict[str, Any] | None,
     return pick
 
 
-def inherited(design: dict[str, Any], donor: Cell) -> dict[str, Any]:
-    """A floor's design JSON: the donor's, marked with the cell it came from."""
-    return {**design, "inherited_from": {"mass_limit_kg": donor.mass_limit_kg, "depth_m": donor.depth_m}}
+def inherited(design: DesignRecord, donor: Cell) -> DesignRecord:
+    """A floor's design record: the donor's, marked with the cell it came from."""
+    return design.model_copy(update={"inherited_from": InheritedFrom(mass_limit_kg=donor.mass_limit_kg,
+                                                                     depth_m=donor.depth_m)})
 
 
 def violations(rates: dict[Cell, float | None], rtol: float = 0.0) -> list[tuple[Cell, Cell, float]]:

@@ -17,32 +17,25 @@ from typing import Any, Callable, Iterator
 
 from core.design.continuous import optimize_topology
 from core.design.evolve import Proposal, start_thetas
+from core.design.records import DesignRecord, TopologyRecord, design_record, sortie_rate
 from core.design.topology_problem import DesignTask, TopologyProblem
-from core.design.records import TopologyRecord
-from core.design.topology_search import design_json
 from core.errors import AuvfleetError
-from core.grammar import Design
 from core.grammar.edits import neighbours
 
 LOCAL_STARTS = "initial"  # `start_thetas` mode: "both" (+ the parent-seeded start) costs 2× for less
 
 
-def _rate(design: dict[str, Any] | None) -> float | None:
-    rate = ((design or {}).get("candidate") or {}).get("sortie_rate_m2s")
-    return float(rate) if isinstance(rate, (int, float)) else None
-
-
-def local_search(task: DesignTask, best: dict[str, Any] | None, rounds: int, *, index: int = 0,
+def local_search(task: DesignTask, best: DesignRecord | None, rounds: int, *, index: int = 0,
                  max_iter: int = 1000, should_stop: Callable[[], bool] | None = None,
                  ) -> Iterator[TopologyRecord]:
-    """Sweep the neighbourhood of `best` (a design JSON of this cell) up to `rounds` times;
+    """Sweep the neighbourhood of `best` (a design of this cell) up to `rounds` times;
     one record per neighbour, numbered from `index`. A record carrying `design` is a new best
     (by sortie rate, the library's rate)."""
-    best_rate = _rate(best)
+    best_rate = sortie_rate(best)
     for sweep in range(1, rounds + 1):
         if best is None:
             return
-        base = Design.from_json(best)
+        base = best.to_design()
         around = neighbours(base)
         budget = index + len(around)
         leader, leader_rate = None, best_rate
@@ -62,21 +55,16 @@ def local_search(task: DesignTask, best: dict[str, Any] | None, rounds: int, *, 
                                             problem=prob, theta0=theta0)
                     res = run if res is None or _better(run, res) else res
             except (AuvfleetError, ValueError, ArithmeticError, RuntimeError) as exc:
-                yield TopologyRecord(**common, feasible=False, reason=f"{type(exc).__name__}: {exc}",
-                                     wall_s=time.perf_counter() - t0, best_sortie_rate_m2s=best_rate)
+                yield TopologyRecord.failed(exc, t0, **common, best_sortie_rate_m2s=best_rate)
                 continue
             rate = res.metrics.get("sortie_rate_m2s") if res.feasible else None
             out = None
             if rate is not None and (leader_rate is None or rate > leader_rate):
-                leader, leader_rate = design_json(child.design, res, task), rate
+                leader, leader_rate = design_record(child.design, res, task), rate
                 out = leader
-            yield TopologyRecord(
-                **common, feasible=res.feasible,
-                survey_rate_m2s=res.metrics.get("r_survey_m2s") if res.feasible else None,
-                sortie_rate_m2s=rate, objective=res.objective, max_violation=res.max_violation,
-                iterations=res.iterations, nlopt_code=res.nlopt_code, wall_s=time.perf_counter() - t0,
-                reason=res.reason, best_so_far_m2s=((out or best) or {}).get("candidate", {}).get("survey_rate_m2s"),
-                best_sortie_rate_m2s=leader_rate, design=out)
+            yield TopologyRecord.evaluated(  # the wall time of every start on this neighbour
+                res, **common, best_so_far_m2s=(best if out is None else out).candidate.survey_rate_m2s,
+                best_sortie_rate_m2s=leader_rate, design=out, wall_s=time.perf_counter() - t0)
             if res.reason == "cancelled":
                 return
         if leader is None:

@@ -9,7 +9,7 @@ A topology whose run the stall rule ended, with a result within POLISH_MARGIN of
 best so far, is polished (`core.design.continuous.polish`: SLSQP again without the
 stall rule) before the comparison, so the leaders are converged fully, the rest cheaply.
 The search is a generator yielding one `TopologyRecord` per evaluated topology;
-a record carries the full design JSON when it is a new best.
+a record carries the design's record (core.design.records.DesignRecord) when it is a new best.
 
 Seeds: the generator of a (mass limit, depth) search is seeded by
 SeedSequence([mission seed, mass limit in g, depth in mm]), so the same mission and
@@ -31,7 +31,7 @@ from core.design.evolve import STRATEGIES, proposer, start_thetas
 from core.design.lightest import lightest_vehicle
 from core.design.topology_problem import DesignTask, TopologyProblem
 from core.physics import PAPER, Physics
-from core.design.records import TopologyRecord
+from core.design.records import DesignRecord, TopologyRecord, design_record
 from core.errors import AuvfleetError, InfeasibleError, InputError
 from core.mission.spec import DEFAULT_STRATEGY
 from core.grammar import Design
@@ -57,36 +57,6 @@ def _positive(name: str, value: Any, hi: float = math.inf) -> float:
 def search_seed(mission_seed: int, mass_limit_kg: float, depth_m: float) -> np.random.SeedSequence:
     """The per-(mass, depth) seed derived from the mission seed."""
     return np.random.SeedSequence([int(mission_seed), int(round(mass_limit_kg * 1e3)), int(round(depth_m * 1e3))])
-
-
-def candidate_record(metrics: dict[str, Any], mass_limit_kg: float, depth_m: float, topology_hash: str) -> dict:
-    """The fleet solver's view of a design (core.fleet.Candidate fields plus speeds and battery)."""
-    return {
-        "id": f"m{mass_limit_kg:g}-d{depth_m:g}-{topology_hash[:10]}",
-        # within the 1e-6 relative mass tolerance the limit itself is reported
-        "mass_kg": min(metrics["mass_kg"], mass_limit_kg),
-        "depth_m": depth_m,
-        "survey_rate_m2s": metrics["r_survey_m2s"],  # area rate while surveying (eq. 21)
-        "t_survey_s": metrics["t_survey_s"],
-        "t_transit_s": metrics["t_transit_s"],
-        "v_survey": metrics["v_survey"],
-        "v_transit": metrics["v_transit"],
-        "battery_wh": metrics["battery_energy_wh"],
-        "sortie_rate_m2s": metrics["sortie_rate_m2s"],  # a_sortie / t_sortie (eq. 14, Fig. 3)
-    }
-
-
-def design_json(design: Design, result: ContinuousResult, task: DesignTask) -> dict:
-    out = design.with_theta(result.theta).to_json()
-    out["metrics"] = result.metrics
-    out["physics"] = task.physics.key()  # the preset it was designed under (re-assembly uses its hull rules)
-    out["candidate"] = candidate_record(result.metrics, task.mass_limit_kg, task.depth_m, design.topology_hash())
-    out["optimisation"] = {
-        "objective_m2s": result.objective, "iterations": result.iterations, "evaluations": result.evaluations,
-        "nlopt_code": result.nlopt_code, "nlopt_message": result.nlopt_message,
-        "max_violation": result.max_violation, "wall_s": result.wall_s,
-    }
-    return out
 
 
 def impossible_reason(mass_limit_kg: float, depth_m: float, catalog: Catalog, rho: float,
@@ -189,30 +159,20 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
                 res = polish(design, task, res, max_iter=max_iter, should_stop=stop_now, problem=prob,
                              max_time_s=time_left())
         except (AuvfleetError, ValueError, ArithmeticError, RuntimeError) as exc:
-            yield TopologyRecord(**common, feasible=False, reason=f"{type(exc).__name__}: {exc}",
-                                 wall_s=time.perf_counter() - t0, best_so_far_m2s=best_rate,
-                                 best_sortie_rate_m2s=best_sortie)
+            yield TopologyRecord.failed(exc, t0, **common, best_so_far_m2s=best_rate, best_sortie_rate_m2s=best_sortie)
             index += 1
             continue
         source.observe(proposal, index, res.feasible, res.objective, res.theta)
         new_best = res.feasible and res.objective is not None and res.objective < best_obj
-        feasible_json = design_json(design, res, task) if res.feasible else None
+        feasible = design_record(design, res, task) if res.feasible else None
         design_out = None
         if new_best:
             best_obj = res.objective
             best_rate = res.metrics["r_survey_m2s"]
             best_sortie = res.metrics["sortie_rate_m2s"]
-            design_out = feasible_json
-        m = res.metrics
-        yield TopologyRecord(
-            **common, feasible=res.feasible,
-            survey_rate_m2s=m.get("r_survey_m2s") if res.feasible else None,
-            sortie_rate_m2s=m.get("sortie_rate_m2s") if res.feasible else None,
-            objective=res.objective, max_violation=res.max_violation, iterations=res.iterations,
-            nlopt_code=res.nlopt_code, wall_s=res.wall_s, reason=res.reason,
-            best_so_far_m2s=best_rate, best_sortie_rate_m2s=best_sortie, design=design_out,
-            feasible_design=feasible_json,
-        )
+            design_out = feasible
+        yield TopologyRecord.evaluated(res, **common, best_so_far_m2s=best_rate, best_sortie_rate_m2s=best_sortie,
+                                       design=design_out, feasible_design=feasible)
         index += 1
         if res.reason == "cancelled":
             return
@@ -228,8 +188,8 @@ def _keep_better(a: ContinuousResult, b: ContinuousResult) -> ContinuousResult:
                    wall_s=a.wall_s + b.wall_s, eval_s=a.eval_s + b.eval_s)
 
 
-def best_design(mission: Any, mass_limit_kg: float, depth_m: float, **kwargs: Any) -> dict:
-    """Run the search to the end; the best feasible design JSON, or InfeasibleError saying why."""
+def best_design(mission: Any, mass_limit_kg: float, depth_m: float, **kwargs: Any) -> DesignRecord:
+    """Run the search to the end; the best feasible design's record, or InfeasibleError saying why."""
     best, records = None, []
     for rec in search(mission, mass_limit_kg, depth_m, **kwargs):
         records.append(rec)

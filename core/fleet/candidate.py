@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from core.design.records import CandidateRecord
 from core.errors import InputError
 
 CANDIDATE_FIELDS = ("id", "mass_kg", "depth_m", "survey_rate_m2s", "t_survey_s", "t_transit_s")
@@ -58,6 +59,14 @@ class Candidate:
             if name not in data:
                 raise InputError(name, "missing")
         return cls(**{name: data[name] for name in CANDIDATE_FIELDS})
+
+    @classmethod
+    def from_record(cls, record: CandidateRecord, id: str | None = None) -> Candidate:
+        """The solver's view of a design's candidate record; `id` replaces the record's (the
+        service names designs by their row id)."""
+        return cls(id=record.id if id is None else id, mass_kg=record.mass_kg, depth_m=record.depth_m,
+                   survey_rate_m2s=record.survey_rate_m2s, t_survey_s=record.t_survey_s,
+                   t_transit_s=record.t_transit_s)
 
     def to_dict(self) -> dict[str, Any]:
         return {name: getattr(self, name) for name in CANDIDATE_FIELDS}

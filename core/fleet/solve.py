@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -11,6 +11,15 @@ import numpy as np
 from core.constants import DAY_S
 from core.fleet.candidate import Candidate
 from core.fleet.problem import Excluded, build_problem
+from core.fleet.record import (
+    CLI_FIELDS,
+    BinCoverage,
+    DesignCount,
+    ExcludedDesign,
+    FleetEntryRecord,
+    FleetRecord,
+    SolverWork,
+)
 from core.fleet.schedule import VehicleSchedule, fill_deepest_first, vehicle_schedules
 from core.fleet.search import REL_GAP, SearchStats, minimal_time
 from core.mission.spec import DepthBin
@@ -55,33 +64,27 @@ class FleetSolution:
     def counts(self) -> dict[str, int]:
         return {e.design_id: e.count for e in self.fleet}
 
+    def record(self) -> FleetRecord:
+        """The solution as the service stores it (core.fleet.record)."""
+        return FleetRecord(
+            mission_time_days=self.mission_time_days,
+            fleet=[DesignCount(design_id=e.design_id, count=e.count, sorties_per_vehicle=e.sorties_per_vehicle,
+                               working_time_days=e.working_time_s / DAY_S) for e in self.fleet],
+            excluded=[ExcludedDesign(design_id=x.design_id, reason=x.reason) for x in self.excluded],
+            bins=[BinCoverage(lo_m=b.lo_m, hi_m=b.hi_m, area_km2=b.area_m2 / 1e6,
+                              surveyed_km2={e.design_id: e.area_by_bin_m2[k] / 1e6
+                                            for e in self.fleet if e.area_by_bin_m2[k] > 0})
+                  for k, b in enumerate(self.bins)],
+            solver=SolverWork(nodes_expanded=self.nodes_expanded, seconds=self.seconds),
+            mission_time_s=self.mission_time_s,
+            lower_bound_s=self.lower_bound_s,
+            total_mass_kg=self.total_mass_kg,
+            fleet_entries=[FleetEntryRecord(**asdict(e)) for e in self.fleet],
+        )
+
     def to_json(self) -> dict[str, Any]:
-        """The shape of `auvfleet fleet --json` (issue 5 item 6)."""
-        return {
-            "mission_time_days": self.mission_time_days,
-            "fleet": [
-                {
-                    "design_id": e.design_id,
-                    "count": e.count,
-                    "sorties_per_vehicle": e.sorties_per_vehicle,
-                    "working_time_days": e.working_time_s / DAY_S,
-                }
-                for e in self.fleet
-            ],
-            "excluded": [{"design_id": x.design_id, "reason": x.reason} for x in self.excluded],
-            "bins": [
-                {
-                    "lo_m": b.lo_m,
-                    "hi_m": b.hi_m,
-                    "area_km2": b.area_m2 / 1e6,
-                    "surveyed_km2": {
-                        e.design_id: e.area_by_bin_m2[k] / 1e6 for e in self.fleet if e.area_by_bin_m2[k] > 0
-                    },
-                }
-                for k, b in enumerate(self.bins)
-            ],
-            "solver": {"nodes_expanded": self.nodes_expanded, "seconds": self.seconds},
-        }
+        """The shape of `auvfleet fleet --json` (issue 5 item 6): the record's first fields."""
+        return self.record().model_dump(mode="json", include=set(CLI_FIELDS))
 
 
 def solve_fleet(

@@ -61,7 +61,8 @@ def _cell(args: tuple[Any, float, float, int, Physics, Catalog]) -> dict | None:
     torch.set_num_threads(1)
     mission, mass, depth, topologies, physics, catalog = args
     try:
-        return best_design(mission, mass, depth, topologies=topologies, physics=physics, catalog=catalog)["candidate"]
+        design = best_design(mission, mass, depth, topologies=topologies, physics=physics, catalog=catalog)
+        return design.candidate.model_dump()
     except InfeasibleError:
         return None
 

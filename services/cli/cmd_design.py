@@ -13,6 +13,7 @@ import textwrap
 import time
 from pathlib import Path
 
+from core.design.records import DesignRecord
 from core.design.topology_search import no_design_reason, search
 from core.errors import InfeasibleError, InputError
 from core.mission.spec import load_mission
@@ -76,28 +77,27 @@ def run(args: argparse.Namespace) -> int:
     if best is None:
         raise InfeasibleError(no_design_reason(records, args.mass, args.depth))
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(best, indent=2))
-    c = best["candidate"]
+    out.write_text(json.dumps(best.model_dump(mode="json"), indent=2))
+    c = best.candidate
     if args.png:
         render_best(best, args.png, args.mass, args.depth)
     n_feasible = sum(r.feasible for r in records)
-    print(f"best of {len(records)} topologies ({n_feasible} feasible): {best['explanation']}\n"
-          f"mass {best['metrics']['mass_kg']:.1f} kg (limit {args.mass:g}), depth {args.depth:g} m, "
-          f"survey rate {c['sortie_rate_m2s']:.2f} m²/s per sortie cycle (r_survey {c['survey_rate_m2s']:.1f} m²/s), "
-          f"t_survey {c['t_survey_s'] / 3600:.1f} h, t_transit {c['t_transit_s'] / 3600:.1f} h, "
-          f"battery {c['battery_wh'] / 1000:.1f} kWh -> {out}")
+    print(f"best of {len(records)} topologies ({n_feasible} feasible): {best.explanation}\n"
+          f"mass {best.metrics['mass_kg']:.1f} kg (limit {args.mass:g}), depth {args.depth:g} m, "
+          f"survey rate {c.sortie_rate_m2s:.2f} m²/s per sortie cycle (r_survey {c.survey_rate_m2s:.1f} m²/s), "
+          f"t_survey {c.t_survey_s / 3600:.1f} h, t_transit {c.t_transit_s / 3600:.1f} h, "
+          f"battery {c.battery_wh / 1000:.1f} kWh -> {out}")
     return 0
 
 
-def render_best(best: dict, path: str, mass: float, depth: float) -> Path:
+def render_best(best: DesignRecord, path: str, mass: float, depth: float) -> Path:
     """The design drawn as in the paper's Fig. 3, its survey rate in the title."""
     from core.design.topology_problem import OPTIMISATION_MESH
-    from core.grammar import Design
     from core.report.render import render_design
 
-    c = best["candidate"]
-    title = (f"{mass:g} kg, {depth:g} m: survey rate {c['sortie_rate_m2s']:.1f} m²/s "
-             f"(r_survey {c['survey_rate_m2s']:.0f} m²/s while surveying)\n"
-             + "\n".join(textwrap.wrap(best["explanation"], 110)))
+    c = best.candidate
+    title = (f"{mass:g} kg, {depth:g} m: survey rate {c.sortie_rate_m2s:.1f} m²/s "
+             f"(r_survey {c.survey_rate_m2s:.0f} m²/s while surveying)\n"
+             + "\n".join(textwrap.wrap(best.explanation, 110)))
     # the mesh the optimiser used, so the drawn mass properties are the optimised ones
-    return render_design(Design.from_json(best), path, title, depth_m=depth, resolution=OPTIMISATION_MESH)
+    return render_design(best.to_design(), path, title, depth_m=depth, resolution=OPTIMISATION_MESH)

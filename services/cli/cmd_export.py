@@ -4,24 +4,18 @@ from __future__ import annotations
 from pathlib import Path
 
 from core.errors import InputError
-from services.cli.cmd_render import add_depth_option, depth_of, load_design_file
+from core.geometry.export import FORMATS
+from services.cli.cmd_render import add_depth_option, load_vehicle
 
 
 def run(args) -> int:
-    from core.geometry.export import FORMATS, export_mesh
-    from core.geometry.vehicle import assemble
-
     out = Path(args.output)
-    if out.suffix.lower().lstrip(".") not in FORMATS:
+    fmt = out.suffix.lower().lstrip(".")
+    if fmt not in FORMATS:
         raise InputError("output", f"must end in .stl or .glb; got {out.name!r}")
-    design, data = load_design_file(args.design)
-    depth = depth_of(data, args.depth_m)
-    from core.design.records import recorded_hull_rules
-
-    vehicle = assemble(design, design.theta, depth_m=depth, catalog=design.catalog,
-                       hull_rules=recorded_hull_rules(data))
-    export_mesh(vehicle.vertices, vehicle.faces, out)
-    print(f"{out}: {len(vehicle.vertices)} vertices, {len(vehicle.faces)} triangles")
+    vehicle = load_vehicle(args.design, args.depth_m)
+    out.write_bytes(vehicle.mesh(fmt))  # the service's mesh of the same record, byte for byte
+    print(f"{out}: {len(vehicle.vehicle.vertices)} vertices, {len(vehicle.vehicle.faces)} triangles")
     return 0
 
 

@@ -1,4 +1,10 @@
-"""`auvfleet render DESIGN.json -o out.png`: a picture of a design (paper Fig. 3 style)."""
+"""`auvfleet render DESIGN.json -o out.png`: a picture of a design (paper Fig. 3 style).
+
+A design file is a design record (core.design.records.DesignRecord: `auvfleet design -o`, or
+the `design` of GET /v1/designs/{id}), drawn and meshed as the service does
+(core.design.record_vehicle), or a grammar design JSON (`Design.to_json`, or nested under
+"graph"), drawn at --depth-m (default 100 m) on the default mesh.
+"""
 from __future__ import annotations
 
 import json
@@ -6,17 +12,21 @@ import math
 from pathlib import Path
 from typing import Any
 
+from pydantic import ValidationError
+
 from core.constants import MAX_DEPTH_M
+from core.design.record_vehicle import RecordedVehicle
+from core.design.records import DesignRecord, recorded_hull_rules, recorded_resolution
 from core.errors import InputError
+from core.grammar import Design
 
 DEFAULT_DEPTH_M = 100.0
+RECORD_KEYS = ("candidate", "optimisation")  # a file holding both is read as a design record
 
 
-def load_design_file(path: str | Path):
+def load_design_file(path: str | Path) -> tuple[Design, Any]:
     """(Design, raw JSON) from a design JSON file (`Design.to_json`, or a search result
     holding it under "graph")."""
-    from core.grammar import Design
-
     p = Path(path)
     if not p.is_file():
         raise InputError("design", f"no such file: {p}")
@@ -52,22 +62,44 @@ def depth_of(data: Any, override: float | None) -> float:
     return depth
 
 
+def design_record_of(data: Any) -> DesignRecord | None:
+    """The design record a file's JSON holds, or None for a grammar design; a file that looks
+    like a record (RECORD_KEYS) but is not a valid one is an InputError naming the field."""
+    if not (isinstance(data, dict) and all(k in data for k in RECORD_KEYS)):
+        return None
+    try:
+        return DesignRecord.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        raise InputError(".".join(str(p) for p in err["loc"]) or "design",
+                         f"not a design record: {err['msg']}") from None
+
+
+def load_vehicle(path: str | Path, depth_override: float | None) -> RecordedVehicle:
+    """What the design file's vehicle is assembled from: a record's as the service does
+    (its depth rating unless `depth_override`), a grammar design's at `depth_of`."""
+    design, data = load_design_file(path)
+    depth = depth_of(data, depth_override)
+    record = design_record_of(data)
+    if record is not None:
+        return RecordedVehicle.of(record, depth)
+    return RecordedVehicle(design, depth, recorded_resolution(data), recorded_hull_rules(data))
+
+
 def add_depth_option(parser) -> None:
     parser.add_argument("--depth-m", type=float, default=None,
                         help="depth rating for the hull walls (default: from the file, else 100 m)")
 
 
 def run(args) -> int:
-    from core.design.records import recorded_resolution
-    from core.report.render import render_design
+    from core.report.render import render_vehicle
 
-    design, data = load_design_file(args.design)
-    depth = depth_of(data, args.depth_m)
+    vehicle = load_vehicle(args.design, args.depth_m)
     out = Path(args.output)
     if out.suffix.lower() not in (".png", ".svg", ".pdf"):
         raise InputError("output", f"must end in .png, .svg or .pdf; got {out.name!r}")
-    title = args.title if args.title is not None else f"{Path(args.design).stem} ({depth:g} m rating)"
-    render_design(design, out, title, depth_m=depth, resolution=recorded_resolution(data))
+    title = args.title if args.title is not None else f"{Path(args.design).stem} ({vehicle.depth_m:g} m rating)"
+    render_vehicle(vehicle.vehicle, out, title)
     print(out)
     return 0
 

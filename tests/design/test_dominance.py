@@ -13,6 +13,7 @@ from core.design.dominance import (Cell, Donor, best_floor, dominated, feasible_
 from core.design.topology_problem import DesignTask
 from core.design.topology_search import best_design
 from core.mission import load_mission
+from tests._records import synthetic_design
 
 
 def test_dominance_is_more_mass_and_shallower():
@@ -34,7 +35,7 @@ def _floor_pass(rates: dict[Cell, float | None], order: list[Cell]) -> dict[Cell
         pick = best_floor(cell, rows[cell], below)
         if pick is not None:
             rows[cell] = inherited(pick[1], pick[0])
-    return {c: None if d is None else d["candidate"]["sortie_rate_m2s"] for c, d in rows.items()}
+    return {c: None if d is None else d.candidate.sortie_rate_m2s for c, d in rows.items()}
 
 
 def test_the_floors_make_any_grid_monotone_in_any_order():
@@ -74,17 +75,16 @@ def test_violations_lists_every_shortfall():
     assert violations({Cell(200, 1000): 10.0, Cell(200, 800): 9.999}, rtol=1e-3) == []
 
 
-def _design(h: str, rate: float, mass: float = 100.0, depth: float = 11000.0) -> dict:
-    return {"topology_hash": h, "candidate": {"sortie_rate_m2s": rate, "mass_kg": mass, "depth_m": depth}}
+_design = synthetic_design
 
 
 def test_top_k_and_warm_starts_keep_one_best_theta_per_topology():
     pool = [_design("a", 1.0), _design("b", 3.0), _design("a", 2.0), _design("c", 0.5)]
-    assert [(d["topology_hash"], d["candidate"]["sortie_rate_m2s"]) for d in top_k(pool, 2)] == [("b", 3.0), ("a", 2.0)]
+    assert [(d.topology_hash, d.candidate.sortie_rate_m2s) for d in top_k(pool, 2)] == [("b", 3.0), ("a", 2.0)]
     donors = [Donor(Cell(200, 1000), (_design("a", 5.0), _design("b", 4.0))),
               Donor(Cell(200, 800), (_design("a", 1.0), _design("c", 2.0)))]
     starts = warm_starts(donors, 2)
-    assert sorted((c, d["topology_hash"], d["candidate"]["sortie_rate_m2s"]) for c, d in starts) == \
+    assert sorted((c, d.topology_hash, d.candidate.sortie_rate_m2s) for c, d in starts) == \
         [(Cell(200, 800), "c", 2.0), (Cell(200, 1000), "a", 5.0), (Cell(200, 1000), "b", 4.0)]
 
 
@@ -99,7 +99,7 @@ def test_a_refined_cell_is_never_below_a_cell_it_dominates(small, catalog):
     kw = dict(topologies=3, seed=4, slsqp_max_iter=300, catalog=catalog)
     deep = best_design(small, 200.0, 1000.0, **kw)
     shallow = best_design(small, 200.0, 800.0, **kw)
-    rate = lambda d: d["candidate"]["sortie_rate_m2s"]  # noqa: E731
+    rate = lambda d: d.candidate.sortie_rate_m2s  # noqa: E731
     assert rate(shallow) < rate(deep), "the fixed instance should start out of order"
     task = DesignTask.from_mission(small, 200.0, 800.0, catalog=catalog)
     donors = [Donor(Cell(200.0, 1000.0), (deep,))]
@@ -115,8 +115,8 @@ def test_a_refined_cell_is_never_below_a_cell_it_dominates(small, catalog):
     assert records[0].explanation.endswith("(warm start from 200 kg / 1000 m)")
     local = [r for r in records if "(local search 1:" in r.explanation]
     assert len(local) == len(records) - 1 and local, "one warm start, then the best's whole neighbourhood"
-    assert best["candidate"]["mass_kg"] <= 200.0 * (1 + 1e-6)
-    assert best["candidate"]["depth_m"] == 800.0  # re-optimised here: the hull re-sized for 800 m
+    assert best.candidate.mass_kg <= 200.0 * (1 + 1e-6)
+    assert best.candidate.depth_m == 800.0  # re-optimised here: the hull re-sized for 800 m
     floor = best_floor(Cell(200.0, 800.0), best, [(Cell(200.0, 1000.0), deep)])
     final = best if floor is None else inherited(floor[1], floor[0])
     assert rate(final) >= rate(deep) and rate(final) >= rate(shallow)
@@ -124,4 +124,4 @@ def test_a_refined_cell_is_never_below_a_cell_it_dominates(small, catalog):
     def key(rs):  # everything but wall-clock times
         return [(r.topology_hash, r.feasible, r.sortie_rate_m2s, r.objective, r.iterations) for r in rs]
 
-    assert key(runs[1][0]) == key(records) and runs[1][1]["theta"] == best["theta"]  # reproducible
+    assert key(runs[1][0]) == key(records) and runs[1][1].theta == best.theta  # reproducible

@@ -153,7 +153,7 @@ SMALL = dict(topologies=6, slsqp_max_iter=200)
 
 def _trace(records):
     return [(r.index, r.topology_hash, r.feasible, r.objective, r.iterations,
-             None if r.design is None else r.design["theta"]) for r in records]
+             None if r.design is None else r.design.theta) for r in records]
 
 
 def test_evolve_is_reproducible_from_the_seed(mission):

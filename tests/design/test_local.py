@@ -8,7 +8,7 @@ import pytest
 from core.design.local import local_search
 from core.design.topology_problem import DesignTask
 from core.design.topology_search import best_design
-from core.grammar import Design, sample_design
+from core.grammar import sample_design
 from core.grammar.edits import edit, neighbours
 from core.mission import load_mission
 
@@ -40,7 +40,7 @@ def test_the_local_search_climbs_and_stops_at_a_local_optimum(mission, catalog):
     the result is never worse, feasible in the cell, and the same on a second run."""
     start = best_design(mission, 300.0, 800.0, topologies=3, seed=5, slsqp_max_iter=300, catalog=catalog)
     task = DesignTask.from_mission(mission, 300.0, 800.0, catalog=catalog)
-    rate0 = start["candidate"]["sortie_rate_m2s"]
+    rate0 = start.candidate.sortie_rate_m2s
 
     def run():
         recs = list(local_search(task, start, 2, index=7, max_iter=300))
@@ -49,17 +49,17 @@ def test_the_local_search_climbs_and_stops_at_a_local_optimum(mission, catalog):
 
     recs, best = run()
     assert recs[0].index == 7 and [r.index for r in recs] == list(range(7, 7 + len(recs)))
-    first = Design.from_json(start)
+    first = start.to_design()
     assert len([r for r in recs if "(local search 1:" in r.explanation]) == len(neighbours(first))
-    assert best["candidate"]["sortie_rate_m2s"] > rate0, "a 3-topology design should have a better neighbour"
-    assert best["candidate"]["mass_kg"] <= 300.0 * (1 + 1e-6) and best["candidate"]["depth_m"] == 800.0
+    assert best.candidate.sortie_rate_m2s > rate0, "a 3-topology design should have a better neighbour"
+    assert best.candidate.mass_kg <= 300.0 * (1 + 1e-6) and best.candidate.depth_m == 800.0
     new = [r.sortie_rate_m2s for r in recs if r.design is not None]
     assert new == sorted(new) and all(b > a for a, b in zip(new, new[1:]))
     if any("(local search 2:" in r.explanation for r in recs):  # a second sweep only after a gain
         assert any(r.design is not None for r in recs if "(local search 1:" in r.explanation)
     again, best2 = run()
     assert [(r.topology_hash, r.sortie_rate_m2s) for r in again] == [(r.topology_hash, r.sortie_rate_m2s) for r in recs]
-    assert best2["theta"] == best["theta"]
+    assert best2.theta == best.theta
 
 
 def test_no_rounds_no_work(mission, catalog):

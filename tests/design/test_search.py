@@ -28,15 +28,15 @@ def test_records_and_best_design(run_500_600):
     bests = [r for r in recs if r.design is not None]
     assert bests, [r.reason for r in recs]
     d = bests[-1].design
-    for key in ("nodes", "edges", "theta", "metrics", "candidate", "topology_hash"):
-        assert key in d
-    c = d["candidate"]
+    assert d.nodes and d.edges and d.theta and d.metrics and d.topology_hash == bests[-1].topology_hash
+    c = d.candidate
     for key in ("mass_kg", "depth_m", "survey_rate_m2s", "t_survey_s", "t_transit_s", "v_survey",
                 "v_transit", "battery_wh"):
-        assert isinstance(c[key], float) and math.isfinite(c[key])
-    Candidate.from_mapping(c)  # the fleet solver accepts it
-    assert c["mass_kg"] <= 500 and c["depth_m"] == 600 and c["t_survey_s"] > 0
-    assert recs[-1].best_so_far_m2s == c["survey_rate_m2s"]
+        assert isinstance(getattr(c, key), float) and math.isfinite(getattr(c, key))
+    Candidate.from_record(c)  # the fleet solver accepts it
+    Candidate.from_mapping(d.model_dump(mode="json")["candidate"])  # and its JSON
+    assert c.mass_kg <= 500 and c.depth_m == 600 and c.t_survey_s > 0
+    assert recs[-1].best_so_far_m2s == c.survey_rate_m2s
     # a later record is a new best only if it beats the earlier best
     objs = [r.objective for r in recs if r.design is not None]
     assert objs == sorted(objs, reverse=True)
@@ -46,9 +46,9 @@ def test_same_mission_and_seed_give_the_same_design(mission, run_500_600):
     again = list(search(mission, 500, 600, **SMALL))
     a = [r for r in run_500_600 if r.design][-1].design
     b = [r for r in again if r.design][-1].design
-    assert a["topology_hash"] == b["topology_hash"]
-    assert a["theta"].keys() == b["theta"].keys()
-    assert max(abs(a["theta"][k] - b["theta"][k]) for k in a["theta"]) <= 1e-9
+    assert a.topology_hash == b.topology_hash
+    assert a.theta.keys() == b.theta.keys()
+    assert max(abs(a.theta[k] - b.theta[k]) for k in a.theta) <= 1e-9
     other = list(search(mission, 500, 600, topologies=2, slsqp_max_iter=1, seed=12345))
     assert [r.topology_hash for r in other] != [r.topology_hash for r in run_500_600]
 
@@ -132,7 +132,7 @@ TREND_CELLS = ((300, 600), (1000, 600), (2000, 600), (1000, 400), (1000, 1000))
 
 @pytest.fixture(scope="module")
 def searched(mission):
-    return {cell: best_design(mission, *cell, topologies=TREND_TOPOLOGIES, seed=0, slsqp_max_iter=1000)["metrics"]
+    return {cell: best_design(mission, *cell, topologies=TREND_TOPOLOGIES, seed=0, slsqp_max_iter=1000).metrics
             for cell in TREND_CELLS}
 
 

@@ -6,15 +6,16 @@ from __future__ import annotations
 
 from services.controller import Controller
 from services.db.tables import DesignRow, DesignTaskRow, MissionRow
+from tests._records import synthetic_json
 
 
 def _row(mass: float, depth: float, rate: float | None, status: str = "succeeded", rated: float | None = None) -> DesignRow:
     d = DesignRow(mass_limit_kg=mass, depth_m=depth, stage="refine", status=status, cache_key=f"{mass}/{depth}")
     if rate is not None:
-        cand = {"sortie_rate_m2s": rate, "survey_rate_m2s": 2 * rate, "mass_kg": 0.9 * mass,
-                "depth_m": rated if rated is not None else depth}
-        d.design_json = {"topology_hash": f"h{mass}/{depth}", "candidate": cand, "theta": {"a": rate}}
-        d.candidate, d.topology_hash, d.explanation = cand, f"h{mass}/{depth}", f"design of {mass}/{depth}"
+        d.design_json = synthetic_json(f"h{mass}/{depth}", rate, mass=0.9 * mass,
+                                       depth=rated if rated is not None else depth, theta={"a": rate})
+        d.candidate, d.topology_hash = d.design_json["candidate"], d.design_json["topology_hash"]
+        d.explanation = d.design_json["explanation"]
         d.survey_rate_m2s, d.image_png = 2 * rate, f"png {mass}/{depth}".encode()
     return d
 

@@ -1,0 +1,78 @@
+"""The fleet record: a `FleetSolution` (problem (15)–(20), Alg. 1) as JSON.
+
+What the service stores for a mission's fleet and the report reads back: the fleet (vehicles,
+sorties and working time per design), the designs the solver excluded, the area surveyed per
+depth bin (eq. 20's demand Â_k met), the solver's work, T* and its lower bound, and each
+fleet entry in SI units. `auvfleet fleet --json` prints its first five fields
+(`FleetSolution.to_json`). Frozen, `extra="forbid"`.
+"""
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict
+
+_RECORD = ConfigDict(frozen=True, extra="forbid")
+CLI_FIELDS = ("mission_time_days", "fleet", "excluded", "bins", "solver")
+
+
+class DesignCount(BaseModel):
+    """How many vehicles of one design, and what each does."""
+
+    model_config = _RECORD
+
+    design_id: str
+    count: int
+    sorties_per_vehicle: int
+    working_time_days: float
+
+
+class ExcludedDesign(BaseModel):
+    model_config = _RECORD
+
+    design_id: str
+    reason: str
+
+
+class BinCoverage(BaseModel):
+    """One depth bin: its area and who surveys how much of it (km²)."""
+
+    model_config = _RECORD
+
+    lo_m: float
+    hi_m: float
+    area_km2: float
+    surveyed_km2: dict[str, float]  # design id -> area
+
+
+class SolverWork(BaseModel):
+    model_config = _RECORD
+
+    nodes_expanded: int
+    seconds: float
+
+
+class FleetEntryRecord(BaseModel):
+    """core.fleet.solve.FleetEntry in SI units."""
+
+    model_config = _RECORD
+
+    design_id: str
+    count: int
+    mass_kg: float  # per vehicle
+    depth_m: float
+    sorties_per_vehicle: int
+    working_time_s: float  # per vehicle
+    area_by_bin_m2: list[float]  # all vehicles of this design together
+
+
+class FleetRecord(BaseModel):
+    model_config = _RECORD
+
+    mission_time_days: float
+    fleet: list[DesignCount]
+    excluded: list[ExcludedDesign]
+    bins: list[BinCoverage]
+    solver: SolverWork
+    mission_time_s: float  # T*
+    lower_bound_s: float  # no fleet finishes by this time
+    total_mass_kg: float
+    fleet_entries: list[FleetEntryRecord]
