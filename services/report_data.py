@@ -8,7 +8,7 @@ from core.design.records import DesignRecord
 from core.errors import InputError
 from core.fleet.record import FleetRecord
 from core.report.data import DesignEntry, RunData
-from services.db.tables import DesignTaskRow, MissionRow, EvaluationRow
+from services.db.tables import DesignTaskRow, EvaluationRow, MissionRow
 
 
 def collect_run(session: Session, mission_id: int) -> RunData:

@@ -24,8 +24,8 @@ it dominates: monotone by construction.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Callable, Iterator
 
 from core.design.continuous import optimize_topology
 from core.design.local import local_search

@@ -13,7 +13,8 @@ better order (measured in docs/budget_check.md).
 from __future__ import annotations
 
 import time
-from typing import Any, Callable, Iterator
+from collections.abc import Callable, Iterator
+from typing import Any
 
 from core.design.continuous import optimize_topology
 from core.design.evolve import Proposal, start_thetas

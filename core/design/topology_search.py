@@ -34,7 +34,6 @@ from core.physics import PAPER, Physics
 from core.design.records import DesignRecord, TopologyRecord, design_record
 from core.errors import AuvfleetError, InfeasibleError, InputError
 from core.mission.spec import DEFAULT_STRATEGY
-from core.grammar import Design
 
 MAX_DRAWS_PER_TOPOLOGY = 50  # duplicate draws allowed per budgeted topology before giving up
 

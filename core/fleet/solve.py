@@ -25,7 +25,6 @@ from core.fleet.search import REL_GAP, SearchStats, minimal_time
 from core.mission.spec import DepthBin
 
 
-
 @dataclass(frozen=True)
 class FleetEntry:
     """One design in the fleet: how many, and what each vehicle of it does."""

@@ -98,7 +98,9 @@ def run(args) -> int:
     out = Path(args.output)
     if out.suffix.lower() not in (".png", ".svg", ".pdf"):
         raise InputError("output", f"must end in .png, .svg or .pdf; got {out.name!r}")
-    title = args.title if args.title is not None else f"{Path(args.design).stem} ({vehicle.depth_m:g} m rating)"
+    title = args.title
+    if title is None:
+        title = f"{Path(args.design).stem} ({vehicle.depth_m:g} m rating)"
     render_vehicle(vehicle.vehicle, out, title)
     print(out)
     return 0
