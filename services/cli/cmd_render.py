@@ -55,10 +55,16 @@ def depth_of(data: Any, override: float | None) -> float:
                 if isinstance(holder, dict) and isinstance(holder.get("depth_m"), (int, float)):
                     depth = float(holder["depth_m"])
                     break
+    return checked_depth(depth)
+
+
+def checked_depth(depth: float) -> float:
+    """A depth rating within (0, MAX_DEPTH_M], or InputError."""
+    allowed = f"(allowed range (0, {MAX_DEPTH_M:g}] m), got {depth:g}"
     if not (math.isfinite(depth) and depth > 0):
-        raise InputError("depth_m", f"must be > 0 m (allowed range (0, {MAX_DEPTH_M:g}] m), got {depth:g}")
+        raise InputError("depth_m", f"must be > 0 m {allowed}")
     if depth > MAX_DEPTH_M:
-        raise InputError("depth_m", f"must be ≤ {MAX_DEPTH_M:g} m (allowed range (0, {MAX_DEPTH_M:g}] m), got {depth:g}")
+        raise InputError("depth_m", f"must be ≤ {MAX_DEPTH_M:g} m {allowed}")
     return depth
 
 
@@ -79,11 +85,12 @@ def load_vehicle(path: str | Path, depth_override: float | None) -> RecordedVehi
     """What the design file's vehicle is assembled from: a record's as the service does
     (its depth rating unless `depth_override`), a grammar design's at `depth_of`."""
     design, data = load_design_file(path)
-    depth = depth_of(data, depth_override)
     record = design_record_of(data)
-    if record is not None:
-        return RecordedVehicle.of(record, depth)
-    return RecordedVehicle(design, depth, recorded_resolution(data), recorded_hull_rules(data))
+    if record is None:
+        return RecordedVehicle(design, depth_of(data, depth_override), recorded_resolution(data),
+                               recorded_hull_rules(data))
+    depth = record.candidate.depth_m if depth_override is None else depth_override
+    return RecordedVehicle.of(record, checked_depth(depth))
 
 
 def add_depth_option(parser) -> None:
