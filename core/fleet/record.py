@@ -3,7 +3,7 @@
 What the service stores for a mission's fleet and the report reads back: the fleet (vehicles,
 sorties and working time per design), the designs the solver excluded, the area surveyed per
 depth bin (eq. 20's demand Â_k met), the solver's work, T* and its lower bound, and each
-fleet entry in SI units. `auvfleet fleet --json` prints its first five fields
+fleet entry (`FleetEntry`, also the solver's own) in SI units. `auvfleet fleet --json` prints its first five fields
 (`FleetSolution.to_json`). Frozen, `extra="forbid"`.
 """
 from __future__ import annotations
@@ -50,8 +50,8 @@ class SolverWork(BaseModel):
     seconds: float
 
 
-class FleetEntryRecord(BaseModel):
-    """core.fleet.solve.FleetEntry in SI units."""
+class FleetEntry(BaseModel):
+    """One design in the fleet: how many, and what each vehicle of it does (SI units)."""
 
     model_config = _RECORD
 
@@ -61,7 +61,7 @@ class FleetEntryRecord(BaseModel):
     depth_m: float
     sorties_per_vehicle: int
     working_time_s: float  # per vehicle
-    area_by_bin_m2: list[float]  # all vehicles of this design together
+    area_by_bin_m2: tuple[float, ...]  # all vehicles of this design together
 
 
 class FleetRecord(BaseModel):
@@ -75,4 +75,4 @@ class FleetRecord(BaseModel):
     mission_time_s: float  # T*
     lower_bound_s: float  # no fleet finishes by this time
     total_mass_kg: float
-    fleet_entries: list[FleetEntryRecord]
+    fleet_entries: list[FleetEntry]

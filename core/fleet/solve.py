@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -16,26 +16,13 @@ from core.fleet.record import (
     BinCoverage,
     DesignCount,
     ExcludedDesign,
-    FleetEntryRecord,
+    FleetEntry,
     FleetRecord,
     SolverWork,
 )
 from core.fleet.schedule import VehicleSchedule, fill_deepest_first, vehicle_schedules
 from core.fleet.search import REL_GAP, SearchStats, minimal_time
 from core.mission.spec import DepthBin
-
-
-@dataclass(frozen=True)
-class FleetEntry:
-    """One design in the fleet: how many, and what each vehicle of it does."""
-
-    design_id: str
-    count: int
-    mass_kg: float  # per vehicle
-    depth_m: float
-    sorties_per_vehicle: int
-    working_time_s: float  # per vehicle
-    area_by_bin_m2: tuple[float, ...]  # all vehicles of this design together
 
 
 @dataclass(frozen=True)
@@ -78,7 +65,7 @@ class FleetSolution:
             mission_time_s=self.mission_time_s,
             lower_bound_s=self.lower_bound_s,
             total_mass_kg=self.total_mass_kg,
-            fleet_entries=[FleetEntryRecord(**asdict(e)) for e in self.fleet],
+            fleet_entries=list(self.fleet),
         )
 
     def to_json(self) -> dict[str, Any]:
