@@ -7,6 +7,7 @@ from sqlalchemy.orm import Session
 from core.design.records import DesignRecord
 from core.errors import InputError
 from core.fleet.record import FleetRecord
+from core.states import DesignStatus
 from core.report.data import DesignEntry, RunData
 from services.db.tables import DesignTaskRow, EvaluationRow, MissionRow
 
@@ -37,7 +38,7 @@ def collect_run(session: Session, mission_id: int) -> RunData:
         entries.append(DesignEntry(
             id=str(d.id) if d is not None else f"task{t.id}",
             kind=t.kind, mass_limit_kg=t.mass_limit_kg, depth_m=t.depth_m,
-            status=d.status if d is not None else "pending", vehicle_count=t.vehicle_count,
+            status=d.status if d is not None else DesignStatus.pending, vehicle_count=t.vehicle_count,
             candidate=None if candidate is None else candidate.model_dump(mode="json"),
             design=None if record is None else record.model_dump(mode="json"),
             explanation=d.explanation if d is not None else None, error=d.error if d is not None else None,
