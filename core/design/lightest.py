@@ -13,8 +13,9 @@ import numpy as np
 import torch
 
 from core.catalog import Catalog, load_catalog
-from core.design.topology_problem import DTYPE, DesignTask, TopologyProblem
+from core.constants import SEAWATER_DENSITY
 from core.design.slsqp import Evaluation, minimize
+from core.design.topology_problem import DTYPE, DesignTask, TopologyProblem
 from core.grammar import derive
 from core.mission.energy import MissionConstants
 from core.physics import PAPER, Physics
@@ -33,7 +34,7 @@ class LightestVehicle:
     feasible: bool  # the fit constraints were met
 
 
-def lightest_vehicle(depth_m: float, *, catalog: Catalog | None = None, rho: float = 1027.0,
+def lightest_vehicle(depth_m: float, *, catalog: Catalog | None = None, rho: float = SEAWATER_DENSITY,
                      physics: Physics = PAPER) -> LightestVehicle:
     cat = catalog if catalog is not None else load_catalog()
     design = derive(MINIMAL_DERIVATION, catalog=cat).finalize()

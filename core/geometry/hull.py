@@ -50,12 +50,12 @@ from typing import Union
 import numpy as np
 import torch
 
+from core.constants import SEAWATER_DENSITY, G
 from core.errors import InputError
 from core.geometry.smooth import SMOOTH_REL
-from core.physics import G, HullRules
+from core.physics import HullRules
 
 SAFETY_FACTOR = 1.5
-GRAVITY = G  # m/s², core.physics.G (9.80665)
 LEGACY_RULES = HullRules()  # long_tube, knockdown 1, flat caps: today's behaviour
 
 Scalar = Union[float, np.ndarray, torch.Tensor]
@@ -84,7 +84,8 @@ def _rules(rules: HullRules | None) -> HullRules:
     return rules
 
 
-def design_pressure(depth_m: Scalar, rho: float = 1027.0, safety_factor: float = SAFETY_FACTOR) -> torch.Tensor:
+def design_pressure(depth_m: Scalar, rho: float = SEAWATER_DENSITY,
+                    safety_factor: float = SAFETY_FACTOR) -> torch.Tensor:
     """P = ρ g d · SF (Pa)."""
     d = _t(depth_m)
     _check_positive("depth_m", d, "m")
@@ -92,7 +93,7 @@ def design_pressure(depth_m: Scalar, rho: float = 1027.0, safety_factor: float =
         raise InputError("rho", f"must be finite and > 0 kg/m^3, got {rho!r}")
     if not (safety_factor >= 1 and math.isfinite(safety_factor)):
         raise InputError("safety_factor", f"must be in [1, inf), got {safety_factor!r}")
-    return rho * GRAVITY * d * safety_factor
+    return rho * G * d * safety_factor
 
 
 def yield_thickness(pressure: Scalar, radius: Scalar, yield_strength: float) -> torch.Tensor:
@@ -161,7 +162,7 @@ def _soft_min(a: torch.Tensor, b: torch.Tensor, rel: float = SMOOTH_REL) -> torc
     return 0.5 * (a + b) - torch.sqrt((0.5 * (a - b)) ** 2 + eps**2)
 
 
-def wall_thickness(depth_m: Scalar, radius: Scalar, material, rho: float = 1027.0, *,
+def wall_thickness(depth_m: Scalar, radius: Scalar, material, rho: float = SEAWATER_DENSITY, *,
                    length: Scalar | None = None, rules: HullRules | None = None) -> torch.Tensor:
     """Wall thickness (m) for outer radius r and depth rating d (m).
 
@@ -186,7 +187,7 @@ def wall_thickness(depth_m: Scalar, radius: Scalar, material, rho: float = 1027.
     return _soft_max(ty, _soft_min(t_wt, tb))
 
 
-def governing_criterion(depth_m: float, radius: float, material, rho: float = 1027.0, *,
+def governing_criterion(depth_m: float, radius: float, material, rho: float = SEAWATER_DENSITY, *,
                         length: float | None = None, rules: HullRules | None = None) -> str:
     """'yield' or 'buckling': which criterion sets the wall thickness."""
     rules = _rules(rules)
@@ -202,7 +203,7 @@ def governing_criterion(depth_m: float, radius: float, material, rho: float = 10
     return "yield" if float(ty) >= float(tb) else "buckling"
 
 
-def end_cap_thickness(depth_m: Scalar, radius: Scalar, material, rho: float = 1027.0) -> torch.Tensor:
+def end_cap_thickness(depth_m: Scalar, radius: Scalar, material, rho: float = SEAWATER_DENSITY) -> torch.Tensor:
     """Clamped flat circular plate, σ_max = 3 P a²/(4 t²): t = a (3P / 4σ_y)^(1/2)."""
     a = _t(radius)
     _check_positive("radius", a, "m")
@@ -210,7 +211,7 @@ def end_cap_thickness(depth_m: Scalar, radius: Scalar, material, rho: float = 10
     return a * torch.sqrt(3.0 * P / (4.0 * material.yield_strength_pa))
 
 
-def hemispherical_cap_thickness(depth_m: Scalar, radius: Scalar, material, rho: float = 1027.0,
+def hemispherical_cap_thickness(depth_m: Scalar, radius: Scalar, material, rho: float = SEAWATER_DENSITY,
                                 knockdown: float = 0.14) -> torch.Tensor:
     """Hemispherical head of outer radius r: soft_max(membrane P r/(2σ_y), Zoelly buckling with knockdown k_s).
 

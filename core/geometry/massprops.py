@@ -30,6 +30,7 @@ from typing import Union
 import numpy as np
 import torch
 
+from core.constants import SEAWATER_DENSITY
 from core.errors import InputError
 
 DTYPE = torch.float64
@@ -230,7 +231,7 @@ def lamb_k_factors(eccentricity: ArrayLike) -> tuple[torch.Tensor, torch.Tensor,
     return k1, k2, kp
 
 
-def spheroid_added_mass(length: ArrayLike, diameter: ArrayLike, rho: float = 1027.0) -> torch.Tensor:
+def spheroid_added_mass(length: ArrayLike, diameter: ArrayLike, rho: float = SEAWATER_DENSITY) -> torch.Tensor:
     """M_A [6, 6] of the equivalent prolate spheroid a = L/2, b = D/2 (Fossen's REMUS model).
 
     A body no longer than it is wide (L ≤ D) takes the sphere's factors (e = 0)."""

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from core.constants import SEAWATER_DENSITY
 from core.errors import InputError
 from core.geometry.cage import (
     DTYPE,
@@ -166,7 +167,7 @@ def assemble(
     *,
     depth_m: float,
     catalog,
-    rho: float = 1027.0,
+    rho: float = SEAWATER_DENSITY,
     resolution: Resolution | None = None,
     template: HullTemplate | None = None,
     hull_material: str | None = None,

@@ -21,6 +21,7 @@ from typing import Any
 
 import torch
 
+from core.constants import DAY_S, SEAWATER_DENSITY
 from core.errors import InputError
 from core.sim.thruster import check_power_model, thrust_speed_power, thruster_power
 
@@ -32,9 +33,9 @@ WH_TO_J = 3600.0
 class MissionConstants:
     """The Table I constants the mission model needs, in SI."""
 
-    rho: float = 1027.0  # kg/m³
+    rho: float = SEAWATER_DENSITY  # kg/m³
     transit_distance_m: float = 100e3
-    charge_time_s: float = 24 * 3600.0
+    charge_time_s: float = DAY_S
     eta: float = 0.5  # propulsion efficiency
     core_power_w: float = 8.0
     sonar_power_w: float = 70.0

@@ -29,7 +29,7 @@ from pydantic import (
     field_validator,
 )
 
-from core.constants import MAX_DEPTH_M
+from core.constants import DAY_S, MAX_DEPTH_M
 from core.errors import InputError
 
 # Relative tolerance when comparing depths and area totals given in the file.
@@ -116,7 +116,7 @@ VEHICLES = Range(1, MAX_VEHICLES)
 TOPOLOGIES = Range(1, 10_000)
 SLSQP_ITER = Range(1, 10_000)
 SEED = Range(0, 2**63 - 1)
-WALL_TIME = Range(0, 7 * 86400, "s", lo_open=True)
+WALL_TIME = Range(0, int(7 * DAY_S), "s", lo_open=True)  # 7 days; an int, as the schema states it
 REFINE_TOP_K = Range(0, 10)
 LOCAL_ROUNDS = Range(0, 5)
 

@@ -17,11 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from core.constants import SEAWATER_DENSITY, G
 from core.errors import InputError
-from core.physics import G, Hydro
+from core.physics import Hydro
 from core.sim.curves import PAPER, DragCurves
-
-G_STANDARD = G  # m/s², core.physics.G (one value everywhere)
 
 
 def _array(name: str, x: Any, shape: tuple[int | None, ...]) -> np.ndarray:
@@ -63,8 +62,8 @@ class RigidBody:
     faces: np.ndarray  # [F,3] int64
     thruster_pos: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # [T,3]
     thruster_dir: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # [T,3] unit
-    rho: float = 1027.0
-    g: float = G_STANDARD
+    rho: float = SEAWATER_DENSITY
+    g: float = G
     curves: DragCurves | None = None  # default: hydro.curves, or PAPER without a hydro
     hydro: Hydro | None = None  # None: the curves alone (the legacy hull wrench)
     length: float = 0.0  # overall length L (m), for Re and the form factor; > 0 with a hydro
@@ -156,7 +155,7 @@ class RigidBody:
 
     @classmethod
     def from_vehicle(cls, vehicle: Any, *, rho: float, curves: DragCurves | None = None,
-                     g: float = G_STANDARD, hydro: Hydro | None = None,
+                     g: float = G, hydro: Hydro | None = None,
                      thruster_diameters: Any = None) -> RigidBody:
         """From a `core.geometry.vehicle.Vehicle` (torch tensors, see docs/internals.md).
 

@@ -46,6 +46,7 @@ from typing import Literal
 
 import numpy as np
 
+from core.constants import SEAWATER_DENSITY
 from core.errors import InputError
 
 CURVES_LEN = 10  # as_array() of the all-faces convention: cd[4], cl[4], v_eps, clamp
@@ -124,7 +125,7 @@ CALIBRATED = PAPER.scaled(CALIBRATED_SCALE, name="calibrated")
 REFERENCES = DragCurves(cd=PAPER.cd, cl=PAPER.cl, name="references", convention="front_faces")
 
 
-def fit_calibration_scale(target_drag_n: float = 38.0, speed: float = 2.5, rho: float = 1027.0) -> float:
+def fit_calibration_scale(target_drag_n: float = 38.0, speed: float = 2.5, rho: float = SEAWATER_DENSITY) -> float:
     """s such that the paper curves times s give `target_drag_n` on the REMUS-like hull.
 
     Closed form: drag is linear in the coefficients, so s = target / D_paper.

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
+from core.constants import SEAWATER_DENSITY
 from core.sim.body import RigidBody
 from core.sim.curves import PAPER, DragCurves
 
@@ -115,7 +116,7 @@ def shift_to(m_p: np.ndarray, r_p: np.ndarray) -> np.ndarray:
     return h.T @ m_p @ h
 
 
-def remus_like_body(curves: DragCurves = PAPER, rho: float = 1027.0, n_along: int = 60,
+def remus_like_body(curves: DragCurves = PAPER, rho: float = SEAWATER_DENSITY, n_along: int = 60,
                     n_around: int = 48) -> RigidBody:
     """Neutrally buoyant REMUS-like vehicle with one aft thruster on the axis.
 

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from core.constants import SEAWATER_DENSITY
 from core.errors import InputError
 from core.sim import _native
 from core.sim.curves import PAPER, DragCurves
@@ -104,7 +105,7 @@ def check_copies(vertices: Tensor, cg: Tensor) -> None:
         raise InputError("vertices", "the R copies must be identical")
 
 
-def hydro_wrench_copies(vertices: Tensor, faces: Any, nu: Any, cg: Tensor, rho: float = 1027.0,
+def hydro_wrench_copies(vertices: Tensor, faces: Any, nu: Any, cg: Tensor, rho: float = SEAWATER_DENSITY,
                         curves: DragCurves = PAPER) -> Tensor:
     """`hydro_wrench` for R identical copies (vertices [R,V,3], cg [R,3]) → [R,6]; ν, ρ constant.
 
@@ -128,7 +129,7 @@ def _tensor(name: str, x: Any) -> Tensor:
         raise InputError(name, "must be a real number or float array") from None
 
 
-def hydro_wrench(vertices: Any, faces: Any, nu: Any, cg: Any, rho: float | Tensor = 1027.0,
+def hydro_wrench(vertices: Any, faces: Any, nu: Any, cg: Any, rho: float | Tensor = SEAWATER_DENSITY,
                  curves: DragCurves = PAPER) -> Tensor:
     """Hull wrench (F_H, τ_H), body axes, about the CG; float64 Tensor[6], differentiable.
 
@@ -146,7 +147,7 @@ def hydro_wrench(vertices: Any, faces: Any, nu: Any, cg: Any, rho: float | Tenso
                              rho_t.reshape(()), _native.hydro_wrench, faces, curves.as_array())
 
 
-def hydro_wrench_jacobians(vertices: Any, faces: Any, nu: Any, cg: Any, rho: float = 1027.0,
+def hydro_wrench_jacobians(vertices: Any, faces: Any, nu: Any, cg: Any, rho: float = SEAWATER_DENSITY,
                            curves: DragCurves = PAPER) -> tuple[np.ndarray, ...]:
     """(wrench[6], J_nu[6,6], J_vertices[6,V,3], J_cg[6,3]) as NumPy, InputError on bad input."""
     return _native_call(_native.hydro_wrench, _np(vertices), _np(faces), _np(nu), _np(cg), _np(rho),

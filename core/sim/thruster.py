@@ -34,6 +34,7 @@ from typing import get_args
 
 import torch
 
+from core.constants import SEAWATER_DENSITY
 from core.errors import InputError
 from core.physics import PowerModel
 
@@ -71,7 +72,7 @@ def check_power_model(model: str) -> str:
     return model
 
 
-def thruster_power(thrust: float | Tensor, inflow: float | Tensor = 0.0, rho: float = 1027.0,
+def thruster_power(thrust: float | Tensor, inflow: float | Tensor = 0.0, rho: float = SEAWATER_DENSITY,
                    disk_area: float | Tensor = math.pi * 0.038**2, eta: float = 0.5) -> Tensor:
     """Actuator-disk electrical power (W) of a thruster giving `thrust` (N, signed) at
     axial inflow (m/s): P = |T|(u_a + v_i)/η (momentum theory with inflow).
@@ -119,7 +120,7 @@ def thrust_speed_power(thrust: float | Tensor, speed: float | Tensor, eta: float
 
 
 def thruster_power_model(model: str, thrust: float | Tensor, speed: float | Tensor,
-                         axial_direction: float | Tensor = 1.0, rho: float = 1027.0,
+                         axial_direction: float | Tensor = 1.0, rho: float = SEAWATER_DENSITY,
                          disk_area: float | Tensor = math.pi * 0.038**2, eta: float = 0.5) -> Tensor:
     """Power (W) of a thruster under `model` (`core.physics.Propulsion.power`) on a
     vehicle moving at `speed` along body x; axial_direction is the thruster's d_x.

@@ -28,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from core.sim.body import G_STANDARD, RigidBody
+from core.constants import G
+from core.sim.body import RigidBody
 from core.sim.curves import PAPER, DragCurves
 from core.sim.hydro import hydro_wrench, hydro_wrench_copies
 from core.sim.simulate import SimulationDiverged, simulate
@@ -58,7 +59,7 @@ def thrust_wrench(thrusts: Tensor, pos: Tensor, direction: Tensor, cg: Tensor) -
 
 
 def restoring_level(mass: Tensor, volume: Tensor, cg: Tensor, cb: Tensor, rho: float,
-                    g: float = G_STANDARD) -> Tensor:
+                    g: float = G) -> Tensor:
     """g(Φ = 0): weight at the CG, buoyancy at the CB, body axes, z down, about the CG."""
     w = mass * g
     b = rho * g * volume
@@ -70,7 +71,7 @@ def restoring_level(mass: Tensor, volume: Tensor, cg: Tensor, cb: Tensor, rho: f
 
 def trim_residual(speed: Tensor, thrusts: Tensor, unit_wrench: Tensor, mass: Tensor, volume: Tensor,
                   cg: Tensor, cb: Tensor, thruster_pos: Tensor, thruster_dir: Tensor, length: Tensor,
-                  rho: float, g: float = G_STANDARD, hull_wrench: Tensor | None = None) -> Tensor:
+                  rho: float, g: float = G, hull_wrench: Tensor | None = None) -> Tensor:
     """The six dimensionless balance equations (forces / W, moments / (W L)) at speed v.
 
     The hull wrench is v² · unit_wrench (the per-triangle model is homogeneous of degree 2

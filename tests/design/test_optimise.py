@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import torch
 
+from core.constants import G
 from core.design.continuous import optimize_topology
 from core.design.topology_problem import BG_MIN_FRACTION, DesignTask, TopologyProblem
 from core.sim import reference
-from core.sim.body import G_STANDARD
 from core.sim.trim import check_trim
 
 MASS = 500.0
@@ -63,7 +63,7 @@ def test_t_survey_agrees_with_the_energy_model_from_scratch(optimised, mission):
     (main,) = prob.rows  # main thruster only
     tt, ts = th[f"{main}.thrust_transit"], th[f"{main}.thrust_survey"]
     # in trim the thrust is the drag D(v) = v² D(1 m/s), to the trim tolerance (1e-6 W)
-    weight = float(v.mass) * G_STANDARD
+    weight = float(v.mass) * G
     assert abs(tt - drag1 * vt**2) <= 2e-6 * weight and abs(ts - drag1 * vs**2) <= 2e-6 * weight
     p_t = power(tt, vt) + 8.0
     p_s = power(ts, vs) + 8.0 + 70.0
@@ -85,7 +85,7 @@ def test_optimised_design_is_in_trim(optimised):
         s[6] = speed
         nudot = reference.state_derivative(body, s, torch.tensor(thrusts)).numpy()[6:]
         wrench = body.mass_matrix() @ nudot
-        weight = body.mass * G_STANDARD
+        weight = body.mass * G
         assert np.abs(wrench[:3]).max() <= 2e-6 * weight
         assert np.abs(wrench[3:]).max() <= 2e-6 * weight * res.metrics["length_m"]
         # held thrust for 600 s with the C++ RK4 rollout

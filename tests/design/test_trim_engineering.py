@@ -15,11 +15,12 @@ import numpy as np
 import pytest
 import torch
 
+from core.constants import G
 from core.design.continuous import optimize_topology
 from core.design.topology_problem import DesignTask, TopologyProblem
 from core.physics import ENGINEERING
 from core.sim import _native, reference
-from core.sim.body import G_STANDARD, RigidBody
+from core.sim.body import RigidBody
 from core.sim.trim import check_trim
 
 
@@ -52,7 +53,7 @@ def test_engineering_trim_balances_in_the_rollout_dynamics(optimised, phase):
     ref = reference.state_derivative(body, torch.tensor(s), torch.tensor(thrusts)).numpy()[6:]
     np.testing.assert_allclose(nudot, ref, rtol=0, atol=1e-10 * float(np.abs(thrusts).max()) / body.mass)
     wrench = body.mass_matrix() @ nudot
-    weight = body.mass * G_STANDARD
+    weight = body.mass * G
     assert np.abs(wrench[:3]).max() <= 2e-6 * weight
     assert np.abs(wrench[3:]).max() <= 2e-6 * weight * float(np.ptp(body.vertices[:, 0]))
     # the held trim keeps its speed over the first second of the RK4 rollout

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 import torch
 
+from core.constants import G
 from core.errors import InputError
 from core.geometry.hull import (
-    GRAVITY,
     design_pressure,
     end_cap_thickness,
     governing_criterion,
@@ -33,7 +33,7 @@ def test_yield_governs_for_a_stiff_weak_material(catalog):
     al = catalog.hull_material("al6061_t6")
     weak = al.model_copy(update={"yield_strength_pa": 20e6})
     t = float(wall_thickness(1000.0, 0.15, weak))
-    P = 1027.0 * GRAVITY * 1000.0 * 1.5
+    P = 1027.0 * G * 1000.0 * 1.5
     assert governing_criterion(1000.0, 0.15, weak) == "yield"
     assert t == pytest.approx(P * 0.15 / 20e6, rel=1e-12)
 
