@@ -160,7 +160,7 @@ def project(prob: TopologyProblem, x: np.ndarray) -> np.ndarray:
 
     Each step is the least-norm solution of J_A dx = −c_A over the variables not at a
     bound, then clipped to the bounds; it stops at the first feasible point. Returns
-    the input if no step gets feasible (the caller re-checks anyway)."""
+    the last point if no step gets feasible (the caller re-checks it anyway)."""
     x = np.asarray(x, dtype=float).copy()
     for _ in range(PROJECTION_STEPS):
         ev = prob.evaluate(x, True)
@@ -175,6 +175,5 @@ def project(prob: TopologyProblem, x: np.ndarray) -> np.ndarray:
         dx = np.zeros_like(x)
         dx[free] = np.linalg.lstsq(jac[:, free], -c, rcond=None)[0]
         x = np.clip(x + dx, 0.0, 1.0)
-    ev = prob.evaluate(x, False)
-    return x if violation(ev, prob.eq_tol, prob.ineq_tol) <= 0.0 else np.asarray(x)
+    return x
 

@@ -57,12 +57,6 @@ class FleetProblem:
         """a_i(T) of eq. (21) for every usable candidate."""
         return max_area(time_limit_s, self.rate, self.t_survey, self.t_transit, self.charge_time_s)
 
-    def tail_areas(self, counts: np.ndarray, time_limit_s: float) -> np.ndarray:
-        """Right-hand sides of eq. (20): Σ_{ℓ_i > j} k_i a_i(T), one per j."""
-        contrib = np.asarray(counts, dtype=float) * self.areas(time_limit_s)
-        k = len(self.bins)
-        return np.array([contrib[self.level > j].sum() for j in range(k)])
-
     def homogeneous_upper_bound(self) -> tuple[float, np.ndarray]:
         """Best fleet of one full-depth type, as many as fit: a feasible start for the search."""
         full = np.flatnonzero(self.level == len(self.bins))

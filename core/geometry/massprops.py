@@ -9,7 +9,7 @@ its parts and the inertia about the CG follows from the parallel-axis theorem.
   ∫x xᵀ dV = V/20 (Σ vvᵀ + s sᵀ), s = a + b + c;
 - surface (thin shell): per triangle of area A, ∫x dA = A s/3 and
   ∫x xᵀ dA = A/12 (Σ vvᵀ + s sᵀ);
-- solid cylinder, thin disc, point mass: closed forms.
+- solid cylinder, thin disc: central second moments in closed form (a point mass has none).
 
 Added mass: the equivalent prolate spheroid (semi-axes a = L/2, b = D/2) with
 Lamb's k-factors, as in Fossen's REMUS model:
@@ -56,15 +56,6 @@ class Moments:
     m: torch.Tensor  # [...]
     first: torch.Tensor  # [..., 3]  ∫ x dm
     second: torch.Tensor | None  # [..., 3, 3]  ∫ x xᵀ dm
-
-    def __add__(self, other: "Moments") -> "Moments":
-        second = None if self.second is None or other.second is None else self.second + other.second
-        return Moments(self.m + other.m, self.first + other.first, second)
-
-    def scaled(self, k: ArrayLike) -> "Moments":
-        k = _t(k)
-        second = None if self.second is None else k[..., None, None] * self.second
-        return Moments(k * self.m, k[..., None] * self.first, second)
 
     @property
     def centroid(self) -> torch.Tensor:
@@ -136,11 +127,6 @@ def solid_moments(vertices: ArrayLike, faces) -> Moments:
     return Moments(vol.sum(-1), first, _second_moment(vol, tri, 20.0))
 
 
-def triangle_areas(vertices: ArrayLike, faces) -> torch.Tensor:
-    tri = _corners(_t(vertices), _faces(faces))
-    return _areas(tri)
-
-
 def _areas(tri: torch.Tensor) -> torch.Tensor:
     a, b, c = tri.unbind(-2)
     return 0.5 * torch.linalg.vector_norm(torch.linalg.cross(b - a, c - a, dim=-1), dim=-1)
@@ -154,13 +140,6 @@ def surface_moments(vertices: ArrayLike, faces) -> Moments:
     return Moments(area.sum(-1), first, _second_moment(area, tri, 12.0))
 
 
-def _central(mass: torch.Tensor, centre: torch.Tensor, diag: list[torch.Tensor]) -> Moments:
-    centre = _t(centre)
-    d = torch.stack(torch.broadcast_tensors(*[_t(x) for x in diag]), dim=-1)
-    S = torch.diag_embed(d) + mass[..., None, None] * (centre[..., :, None] * centre[..., None, :])
-    return Moments(torch.broadcast_to(mass, centre.shape[:-1]), mass[..., None] * centre, S)
-
-
 def cylinder_central(mass: torch.Tensor, radius: torch.Tensor, length: torch.Tensor) -> tuple[torch.Tensor, ...]:
     """Central (∫x², ∫y², ∫z²) dm of a solid cylinder along x: (m l²/12, m r²/4, m r²/4)."""
     rr = mass * radius**2 / 4.0
@@ -171,24 +150,6 @@ def disc_central(mass: torch.Tensor, radius: torch.Tensor) -> tuple[torch.Tensor
     """Central (∫x², ∫y², ∫z²) dm of a thin disc in the y–z plane: (0, m r²/4, m r²/4)."""
     rr = mass * radius**2 / 4.0
     return torch.zeros_like(rr), rr, rr
-
-
-def solid_cylinder_moments(mass: ArrayLike, centre: ArrayLike, radius: ArrayLike, length: ArrayLike) -> Moments:
-    """Solid cylinder along x (`cylinder_central`)."""
-    m = _t(mass)
-    return _central(m, centre, list(cylinder_central(m, _t(radius), _t(length))))
-
-
-def thin_disc_moments(mass: ArrayLike, centre: ArrayLike, radius: ArrayLike) -> Moments:
-    """Thin disc in the y–z plane (`disc_central`)."""
-    m = _t(mass)
-    return _central(m, centre, list(disc_central(m, _t(radius))))
-
-
-def point_moments(mass: ArrayLike, position: ArrayLike) -> Moments:
-    m = _t(mass)
-    z = torch.zeros((), dtype=DTYPE)
-    return _central(m, position, [z, z, z])
 
 
 # ---- added mass -------------------------------------------------------------

@@ -55,12 +55,3 @@ class DesignGraph:
             if n.id == node_id:
                 return n
         return None
-
-    def nonterminals(self) -> tuple[Node, ...]:
-        return tuple(n for n in self.nodes if not n.terminal)
-
-    def children(self, node_id: int, *kinds: str) -> tuple[int, ...]:
-        return tuple(e.dst for e in self.edges if e.src == node_id and (not kinds or e.kind in kinds))
-
-    def parents(self, node_id: int, *kinds: str) -> tuple[int, ...]:
-        return tuple(e.src for e in self.edges if e.dst == node_id and (not kinds or e.kind in kinds))

@@ -10,12 +10,13 @@ import trimesh
 from scipy.integrate import quad
 
 from core.geometry.massprops import (
+    Moments,
+    cylinder_central,
+    disc_central,
     lamb_k_factors,
-    solid_cylinder_moments,
     solid_moments,
     spheroid_added_mass,
     surface_moments,
-    thin_disc_moments,
 )
 from core.geometry.segments import canonical_segment_mesh
 
@@ -73,15 +74,22 @@ def test_thin_cylindrical_shell_area_and_inertia():
     np.testing.assert_allclose(I, [A * r**2, A * (r**2 / 2 + L**2 / 12), A * (r**2 / 2 + L**2 / 12)], rtol=0.01)
 
 
+def _lump(mass: torch.Tensor, centre: torch.Tensor, central: tuple[torch.Tensor, ...]) -> Moments:
+    """Moments about the origin of a part at `centre` with central (∫x², ∫y², ∫z²) dm."""
+    S = torch.diag(torch.stack(central)) + mass * torch.outer(centre, centre)
+    return Moments(mass, mass * centre, S)
+
+
 def test_simple_solids_match_their_formulas():
     m, r, L = 3.0, 0.1, 0.5
+    mt, rt, Lt = (torch.tensor(x, dtype=torch.float64) for x in (m, r, L))
     c = torch.tensor([-0.3, 0.0, 0.0], dtype=torch.float64)
-    I = solid_cylinder_moments(m, c, r, L).inertia().numpy()
+    I = _lump(mt, c, cylinder_central(mt, rt, Lt)).inertia().numpy()
     np.testing.assert_allclose(np.diag(I), [m * r**2 / 2, m * (3 * r**2 + L**2) / 12, m * (3 * r**2 + L**2) / 12])
     # parallel axis about the origin
-    I0 = solid_cylinder_moments(m, c, r, L).inertia(torch.zeros(3, dtype=torch.float64)).numpy()
+    I0 = _lump(mt, c, cylinder_central(mt, rt, Lt)).inertia(torch.zeros(3, dtype=torch.float64)).numpy()
     assert I0[1, 1] == pytest.approx(m * (3 * r**2 + L**2) / 12 + m * 0.09)
-    Id = thin_disc_moments(m, c, r).inertia().numpy()
+    Id = _lump(mt, c, disc_central(mt, rt)).inertia().numpy()
     np.testing.assert_allclose(np.diag(Id), [m * r**2 / 2, m * r**2 / 4, m * r**2 / 4])
 
 
