@@ -9,6 +9,8 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from core.errors import InputError
+
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Fraction = Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)]
 
@@ -150,8 +152,6 @@ class Catalog(_Record):
 
 
 def _lookup(table: dict, key: str, what: str):
-    from core.errors import InputError
-
     try:
         return table[key]
     except KeyError:

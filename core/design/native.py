@@ -9,25 +9,48 @@ compares values and Jacobians on random topologies under both presets.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
+import torch
 
+from core.catalog import Catalog
+from core.geometry.cage import HullTemplate
 from core.geometry.hull import SAFETY_FACTOR, design_pressure, pressure_hull_groups
 from core.geometry.smooth import SMOOTH_REL
+from core.geometry.topology import HullTopology
 from core.mission.energy import WH_TO_J
 from core.sim import _native, thruster
 from core.sim.resistance import RE_MIN, resistance_params, uses_resistance
-
-if TYPE_CHECKING:
-    from core.design.topology_problem import TopologyProblem
 
 KIND = {"nose": 0, "hull": 1, "tail": 2}
 MAX_PARAMETERS = 128  # the extension's largest dual-number capacity
 SOFTPLUS_BETA, SOFTPLUS_THRESHOLD = 1e4, 20.0  # core.geometry.vehicle's cap-radius softplus
 
 
-def native_spec(prob: TopologyProblem, objective: dict[str, float]) -> dict[str, Any]:
+class NativeProblem(Protocol):
+    """What the spec reads of a core.design.topology_problem.TopologyProblem (which builds its
+    evaluator here, so this module names it by shape instead of importing it)."""
+
+    task: Any  # its DesignTask: depth_m, mass_limit_kg, g, physics, constants
+    catalog: Catalog
+    topology: HullTopology
+    template: HullTemplate
+    names: list[str]
+    index: dict[str, int]
+    lower: np.ndarray
+    span: np.ndarray
+    positive: np.ndarray
+    fit_names: tuple[str, ...]
+    rows_transit: torch.Tensor
+    rows_survey: torch.Tensor
+    disk_areas: torch.Tensor
+    thruster_diameters: torch.Tensor
+    equations: tuple[int, ...]
+    survey_equations: tuple[int, ...]
+
+
+def native_spec(prob: NativeProblem, objective: dict[str, float]) -> dict[str, Any]:
     """The `_native.DesignEvaluator` spec of a `TopologyProblem` (see design_bindings.cpp);
     `objective`: eq. (14)'s constants and the rows' scales (lambda, tau_s, objective_scale,
     bg_min_fraction: core.design.topology_problem's)."""
@@ -118,11 +141,11 @@ def native_spec(prob: TopologyProblem, objective: dict[str, float]) -> dict[str,
     }
 
 
-def native_evaluator(prob: TopologyProblem, objective: dict[str, float]) -> Any:
+def native_evaluator(prob: NativeProblem, objective: dict[str, float]) -> Any:
     """The extension's evaluator for `prob`, or None where it does not apply (θ too long)."""
     if len(prob.names) > MAX_PARAMETERS:
         return None
     return _native.DesignEvaluator(native_spec(prob, objective))
 
 
-__all__ = ["native_spec", "native_evaluator", "MAX_PARAMETERS"]
+__all__ = ["MAX_PARAMETERS", "NativeProblem", "native_evaluator", "native_spec"]

@@ -12,8 +12,9 @@ from core.grammar.canonical import topology_hash
 from core.grammar.derivation import Builder, Step, check_complete
 from core.grammar.errors import GrammarError
 from core.grammar.graph import DesignGraph, Edge, Node
-from core.grammar.rules import EDGE_KINDS, Grammar, default_grammar, load_grammar
+from core.grammar.params import default_theta, validate_theta
 from core.grammar.read_topology import hull_topology
+from core.grammar.rules import EDGE_KINDS, Grammar, default_grammar, load_grammar
 
 JSON_FORMAT = "auvfleet.design/1"
 
@@ -85,14 +86,10 @@ class Design:
 
     def with_theta(self, theta: Mapping[str, Any]) -> "Design":
         """A copy holding θ, validated against this topology's parameter layout."""
-        from core.grammar.params import validate_theta
-
         checked = validate_theta(self, theta, self.catalog)
         return replace(self, theta_items=tuple(checked.items()))
 
     def with_default_theta(self) -> "Design":
-        from core.grammar.params import default_theta
-
         return self.with_theta(default_theta(self, self.catalog))
 
     # ---- views ----------------------------------------------------------------

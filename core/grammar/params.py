@@ -3,14 +3,22 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import Any, Protocol
 
 from core.catalog import Catalog
 from core.errors import InputError
+from core.geometry.topology import HullTopology
 
-if TYPE_CHECKING:
-    from core.grammar.design import Design
+
+class Designed(Protocol):
+    """What the layout reads of a design: a core.grammar.Design (which imports this module)."""
+
+    @property
+    def catalog(self) -> Catalog: ...
+
+    def topology(self) -> HullTopology: ...
 
 
 @dataclass(frozen=True)
@@ -42,7 +50,7 @@ DEFAULT_V_TRANSIT, DEFAULT_V_SURVEY = 1.5, 1.0
 DEFAULT_MAIN_THRUST = {"transit": 10.0, "survey": 5.0}  # N, about the drag at these speeds
 
 
-def parameter_layout(design: "Design", catalog: Catalog | None = None) -> list[ParamSpec]:
+def parameter_layout(design: Designed, catalog: Catalog | None = None) -> list[ParamSpec]:
     """θ entries in a fixed order: chain lengths, interface radii, batteries, bay,
     extra-thruster placement, speeds, thrusts. Deterministic for a topology."""
     cat = catalog if catalog is not None else design.catalog
@@ -98,13 +106,13 @@ def parameter_layout(design: "Design", catalog: Catalog | None = None) -> list[P
     return specs
 
 
-def default_theta(design: "Design", catalog: Catalog | None = None) -> dict[str, float]:
+def default_theta(design: Designed, catalog: Catalog | None = None) -> dict[str, float]:
     """The layout's defaults: a sensible starting vehicle."""
     return {p.name: p.default for p in parameter_layout(design, catalog)}
 
 
 def validate_theta(
-    design: "Design", theta: Mapping[str, Any], catalog: Catalog | None = None
+    design: Designed, theta: Mapping[str, Any], catalog: Catalog | None = None
 ) -> dict[str, float]:
     """θ as floats in layout order; InputError naming the parameter and its range."""
     if not isinstance(theta, Mapping):

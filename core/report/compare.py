@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from core.report import paper
-from core.report.build import best_homogeneous
 from core.report.data import RunData
+from core.report.paper_comparison import best_homogeneous
 
 NEUTRAL_TOL = 1e-3  # |net buoyancy| below 0.1 % of the weight counts as neutral
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 from core.report import paper
 from core.report.data import RunData
 from core.report.names import design_name
+from core.report.paper_comparison import best_homogeneous, comparison
 
 
 def _f(x, d: int = 1) -> str:  # noqa: ANN001
@@ -11,8 +12,6 @@ def _f(x, d: int = 1) -> str:  # noqa: ANN001
 
 
 def results_markdown(run: RunData, image_prefix: str = "", command: str | None = None) -> str:
-    from core.report.build import best_homogeneous, comparison
-
     fleet = run.fleet or {}
     best = best_homogeneous(run)
     by_id = {d.candidate["id"]: d for d in run.designs if d.candidate}

@@ -21,6 +21,7 @@ from core.constants import SEAWATER_DENSITY, G
 from core.errors import InputError
 from core.physics import Hydro
 from core.sim.curves import PAPER, DragCurves
+from core.sim.resistance import resistance_array
 
 
 def _array(name: str, x: Any, shape: tuple[int | None, ...]) -> np.ndarray:
@@ -141,8 +142,6 @@ class RigidBody:
         """The extension's `resist` array (core.sim.resistance.resistance_array), None without a hydro."""
         if self.hydro is None:
             return None
-        from core.sim.resistance import resistance_array
-
         return resistance_array(self.hydro, self.length, self.diameter)
 
     def native_args(self) -> dict[str, Any]:

@@ -36,7 +36,8 @@ Presets:
   the paper's curves times one factor s. The wrench is linear in
   the coefficients (φ̂ does not depend on them), so s = 38 N / D_paper solves the
   fit in closed form, D_paper being the paper preset's drag on that hull at
-  2.5 m/s (`fit_calibration_scale` recomputes it; tests check it stays within 1 %).
+  2.5 m/s (`core.sim.example_hull.fit_calibration_scale` recomputes it; tests check it stays
+  within 1 %).
 """
 from __future__ import annotations
 
@@ -46,7 +47,6 @@ from typing import Literal
 
 import numpy as np
 
-from core.constants import SEAWATER_DENSITY
 from core.errors import InputError
 
 CURVES_LEN = 10  # as_array() of the all-faces convention: cd[4], cl[4], v_eps, clamp
@@ -54,7 +54,7 @@ CURVES_LEN_FRONT = 12  # front faces: ... plus convention (1.0), mask_eps
 CONVENTIONS = ("all_faces", "front_faces")  # index = the kernel's convention code
 MAX_MASK_EPS = 0.05
 
-# Closed-form fit of the calibrated preset: 38 N / D_paper (see fit_calibration_scale).
+# Closed-form fit of the calibrated preset: 38 N / D_paper (core.sim.example_hull.fit_calibration_scale).
 CALIBRATED_SCALE = 0.12031
 
 
@@ -123,17 +123,3 @@ PAPER = DragCurves(cd=(0.05, 0.05, 1.85, 2.05), cl=(-0.8, -0.5, 0.1, 2.5), name=
 CALIBRATED = PAPER.scaled(CALIBRATED_SCALE, name="calibrated")
 # The references' convention with the paper's coefficients: the paper physics preset's curves.
 REFERENCES = DragCurves(cd=PAPER.cd, cl=PAPER.cl, name="references", convention="front_faces")
-
-
-def fit_calibration_scale(target_drag_n: float = 38.0, speed: float = 2.5, rho: float = SEAWATER_DENSITY) -> float:
-    """s such that the paper curves times s give `target_drag_n` on the REMUS-like hull.
-
-    Closed form: drag is linear in the coefficients, so s = target / D_paper.
-    """
-    from core.sim import _native
-    from core.sim.example_hull import remus_like_hull
-
-    hull = remus_like_hull()
-    nu = np.array([speed, 0, 0, 0, 0, 0], dtype=np.float64)
-    w = _native.hydro_wrench_value(hull.vertices, hull.faces, nu, hull.cg, rho, PAPER.as_array())
-    return target_drag_n / -w[0]

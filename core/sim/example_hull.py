@@ -13,14 +13,17 @@ Defaults follow Prestero's REMUS parameters (a = 0.191 m, c = 0.541 m, n = 2,
 """
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
 import trimesh
 
 from core.constants import SEAWATER_DENSITY
+from core.sim import _native
 from core.sim.body import RigidBody
-from core.sim.curves import PAPER, DragCurves
+from core.sim.curves import CALIBRATED, PAPER, DragCurves
+from core.sim.simulate import plot_trajectory, simulate
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,14 +140,20 @@ def remus_like_body(curves: DragCurves = PAPER, rho: float = SEAWATER_DENSITY, n
                      thruster_dir=np.array([[1.0, 0.0, 0.0]]), rho=rho, curves=curves)
 
 
+def fit_calibration_scale(target_drag_n: float = 38.0, speed: float = 2.5, rho: float = SEAWATER_DENSITY) -> float:
+    """s such that the paper curves times s give `target_drag_n` on the REMUS-like hull
+    (the `calibrated` preset's CALIBRATED_SCALE, core.sim.curves).
+
+    Closed form: drag is linear in the coefficients, so s = target / D_paper.
+    """
+    hull = remus_like_hull()
+    nu = np.array([speed, 0, 0, 0, 0, 0], dtype=np.float64)
+    w = _native.hydro_wrench_value(hull.vertices, hull.faces, nu, hull.cg, rho, PAPER.as_array())
+    return target_drag_n / -w[0]
+
+
 def main(argv: list[str] | None = None) -> None:
     """`python -m core.sim.example_hull OUT.png`: 60 s at the thrust that balances drag at 1.5 m/s."""
-    import sys
-
-    from core.sim import _native
-    from core.sim.curves import CALIBRATED
-    from core.sim.simulate import plot_trajectory, simulate
-
     out = (argv if argv is not None else sys.argv[1:] or ["docs/sim_rollout_remus_like.png"])[0]
     body = remus_like_body(CALIBRATED, n_along=40, n_around=32)
     nu = np.array([1.5, 0, 0, 0, 0, 0.0])

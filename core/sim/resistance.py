@@ -31,7 +31,15 @@ import torch
 
 from core.errors import InputError
 from core.sim import _native
-from core.sim.hydro import NativeTerms, NativeTermsCopies, _np, _tensor, check_copies
+from core.sim.hydro import (
+    NativeTerms,
+    NativeTermsCopies,
+    _np,
+    _tensor,
+    check_copies,
+    hydro_wrench,
+    hydro_wrench_copies,
+)
 
 Tensor = torch.Tensor
 RE_MIN = 1.0e4  # Re below this is held here (C_F = 0.01875): the ITTC line is singular at Re = 100
@@ -102,8 +110,6 @@ def hull_resistance_wrench(vertices: Any, faces: Any, nu: Any, cg: Any, rho: flo
     """The hull wrench [6] (body axes, about the CG) of a `core.physics.Hydro`, differentiable in
     vertices, ν, cg, ρ, L and D: the per-triangle curves' wrench if `hydro.per_triangle`, plus
     the resistance terms times their coefficients at U = |v_B|. Appendages: `appendage_wrench`."""
-    from core.sim.hydro import hydro_wrench
-
     nu_t = _tensor("nu", nu)
     total = torch.zeros(6, dtype=torch.float64)
     if hydro.per_triangle:
@@ -158,8 +164,6 @@ def unit_surge_terms(vertices: Any, faces: Any, cg: Any, rho: float, hydro: Any,
     """The hull wrench's pieces at ν = (1 m/s, 0, …) [..., 5, 6] (rows SURGE_ROWS), for trim:
     vertices [R, V, 3] with cg [R, 3] are R identical copies (as core.sim.trim.unit_surge_wrench).
     `hull_surge_wrench` turns them into the wrench at any surge speed."""
-    from core.sim.hydro import hydro_wrench, hydro_wrench_copies
-
     copies = isinstance(vertices, Tensor) and vertices.ndim == 3
     batch = (vertices.shape[0],) if copies else ()
     zero = torch.zeros(*batch, 6, dtype=torch.float64)

@@ -18,8 +18,9 @@ import torch
 import trimesh
 
 from core.physics import ENGINEERING, SEAWATER_DENSITY, Hydro
+from core.sim import _native
 from core.sim.curves import CALIBRATED
-from core.sim.example_hull import myring_hull
+from core.sim.example_hull import myring_hull, remus_like_hull
 from core.sim.resistance import friction_coefficient, hull_resistance_wrench
 
 KNOT = 0.514444  # m/s
@@ -127,9 +128,6 @@ def implied_hotel_w(v: Vehicle) -> float:
 
 def calibrated_drag_n(speed: float) -> float:
     """The `calibrated` preset's drag on the REMUS-like hull (38 N at 2.5 m/s), ∝ U²."""
-    from core.sim import _native
-    from core.sim.example_hull import remus_like_hull
-
     h = remus_like_hull()
     nu = np.array([speed, 0, 0, 0, 0, 0.0])
     return -float(_native.hydro_wrench_value(h.vertices, h.faces, nu, h.cg, SEAWATER_DENSITY,

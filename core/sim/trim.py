@@ -29,6 +29,7 @@ import numpy as np
 import torch
 
 from core.constants import G
+from core.sim import _native
 from core.sim.body import RigidBody
 from core.sim.curves import PAPER, DragCurves
 from core.sim.hydro import hydro_wrench, hydro_wrench_copies
@@ -139,8 +140,6 @@ def check_trim(body: RigidBody, speed: float, thrusts: np.ndarray, *, horizon_s:
     The rollout's hull wrench is the body's: its preset's (`RigidBody.hydro`, e.g. from
     `RigidBody.from_vehicle(..., hydro=physics.hydro, thruster_diameters=...)`) or the curves alone.
     """
-    from core.sim import _native
-
     thrusts = np.asarray(thrusts, dtype=float).reshape(-1)
     s0 = np.zeros(12)
     s0[6] = float(speed)

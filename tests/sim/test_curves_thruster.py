@@ -8,8 +8,8 @@ import pytest
 import torch
 
 from core.sim import _native
-from core.sim.curves import CALIBRATED, CALIBRATED_SCALE, PAPER, fit_calibration_scale
-from core.sim.example_hull import remus_like_hull
+from core.sim.curves import CALIBRATED, CALIBRATED_SCALE, PAPER
+from core.sim.example_hull import fit_calibration_scale, remus_like_hull
 from core.sim.thruster import disk_area, thruster_power
 
 
