@@ -16,8 +16,9 @@ enter the design cache key (services/design_key.py).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
+from core import validate
 from core.constants import G, SEAWATER_DENSITY, SEAWATER_KINEMATIC_VISCOSITY
 from core.errors import InputError
 from core.sim.curves import REFERENCES, DragCurves
@@ -47,18 +48,14 @@ class Hydro:
     resistance_v_eps: float = 1e-6  # m/s, guard of |u|, |u_t| and the speed in Re
 
     def __post_init__(self) -> None:
-        if not (self.kinematic_viscosity_m2s > 0):
-            raise InputError("hydro.kinematic_viscosity_m2s", f"must be > 0 m^2/s, got {self.kinematic_viscosity_m2s!r}")
+        validate.positive("hydro.kinematic_viscosity_m2s", self.kinematic_viscosity_m2s, unit="m^2/s")
         for name in ("appendage_cd", "front_cp", "base_cp"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and 0 <= value <= 10):
-                raise InputError(f"hydro.{name}", f"must be a number in [0, 10], got {value!r}")
+            validate.number(f"hydro.{name}", getattr(self, name), 0, 10)
         if not (0 <= self.blunt_full_deg < self.blunt_zero_deg < 90):
             raise InputError("hydro.blunt_zero_deg",
                              "need 0 <= blunt_full_deg < blunt_zero_deg < 90 degrees, got "
                              f"{self.blunt_full_deg!r}, {self.blunt_zero_deg!r}")
-        if not (self.resistance_v_eps > 0):
-            raise InputError("hydro.resistance_v_eps", f"must be > 0 m/s, got {self.resistance_v_eps!r}")
+        validate.positive("hydro.resistance_v_eps", self.resistance_v_eps, unit="m/s")
 
 
 @dataclass(frozen=True)
@@ -84,13 +81,9 @@ class HullRules:
 
     def __post_init__(self) -> None:
         for name in ("knockdown", "cap_knockdown"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and 0 < v <= 1):
-                raise InputError(f"hull.{name}", f"must be in (0, 1], got {v!r}")
-        if self.buckling not in ("long_tube", "finite_length"):
-            raise InputError("hull.buckling", f"must be 'long_tube' or 'finite_length', got {self.buckling!r}")
-        if self.end_caps not in ("flat", "hemispherical"):
-            raise InputError("hull.end_caps", f"must be 'flat' or 'hemispherical', got {self.end_caps!r}")
+            validate.number(f"hull.{name}", getattr(self, name), 0, 1, lo_open=True)
+        validate.one_of("hull.buckling", self.buckling, get_args(Buckling))
+        validate.one_of("hull.end_caps", self.end_caps, get_args(EndCaps))
 
 
 @dataclass(frozen=True)
@@ -139,10 +132,7 @@ PRESETS: dict[str, Physics] = {"paper": PAPER, "engineering": ENGINEERING}
 
 def physics_preset(name: str) -> Physics:
     """The preset a mission names (`physics: paper | engineering`)."""
-    try:
-        return PRESETS[name]
-    except (KeyError, TypeError):
-        raise InputError("physics", f"must be one of {sorted(PRESETS)}, got {name!r}") from None
+    return PRESETS[validate.one_of("physics", name, sorted(PRESETS))]
 
 
 __all__ = ["G", "PAPER", "ENGINEERING", "PRESETS", "Physics", "Hydro", "Propulsion", "HullRules",

@@ -21,13 +21,13 @@ fit and BG in metres.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import torch
 
+from core import validate
 from core.constants import MAX_DEPTH_M
 from core.catalog import Catalog, load_catalog
 from core.design.native import native_evaluator
@@ -111,16 +111,11 @@ class DesignTask:
         return self.physics.g
 
     def __post_init__(self) -> None:
-        for name in ("mass_limit_kg", "depth_m"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-                raise InputError(name, f"must be a finite number > 0, got {v!r}")
-        if self.depth_m > MAX_DEPTH_M:
-            raise InputError("depth_m", f"must be in (0, {MAX_DEPTH_M:g}] m, got {self.depth_m!r}")
+        validate.positive("mass_limit_kg", self.mass_limit_kg, unit="kg")
+        validate.positive("depth_m", self.depth_m, MAX_DEPTH_M, unit="m")
         if not isinstance(self.physics, Physics):
             raise InputError("physics", "must be a core.physics.Physics preset")
-        if self.evaluator not in EVALUATORS:
-            raise InputError("evaluator", f"must be one of {list(EVALUATORS)}, got {self.evaluator!r}")
+        validate.one_of("evaluator", self.evaluator, EVALUATORS)
         if self.catalog is None:
             object.__setattr__(self, "catalog", load_catalog())
 

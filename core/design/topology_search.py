@@ -24,6 +24,7 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from core import validate
 from core.constants import MAX_DEPTH_M
 from core.catalog import Catalog, load_catalog
 from core.design.continuous import POLISH_MARGIN, ContinuousResult, optimize_topology, polish
@@ -37,21 +38,6 @@ from core.mission.spec import DEFAULT_STRATEGY
 from core.grammar import Design
 
 MAX_DRAWS_PER_TOPOLOGY = 50  # duplicate draws allowed per budgeted topology before giving up
-
-
-def _int_option(name: str, value: Any, lo: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
-        raise InputError(name, f"must be an integer >= {lo}, got {value!r}")
-    return int(value)
-
-
-def _positive(name: str, value: Any, hi: float = math.inf) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise InputError(name, f"must be a number in (0, {hi:g}], got {value!r}")
-    v = float(value)
-    if not math.isfinite(v) or v <= 0 or v > hi:
-        raise InputError(name, f"must be a number in (0, {hi:g}], got {value!r}")
-    return v
 
 
 def search_seed(mission_seed: int, mass_limit_kg: float, depth_m: float) -> np.random.SeedSequence:
@@ -120,17 +106,17 @@ def search(
     """Yield one record per evaluated topology; stop at the budget, the wall time or `should_stop()`.
     `evaluator`: "native" (default) or "torch" (the reference model; core.design.topology_problem.DesignTask).
     `strategy`: "random" or "evolve" (default: the mission's `search.strategy`, else DEFAULT_STRATEGY)."""
-    mass_limit_kg = _positive("mass_limit_kg", mass_limit_kg, 1e6)
-    depth_m = _positive("depth_m", depth_m, MAX_DEPTH_M)
+    mass_limit_kg = validate.positive("mass_limit_kg", mass_limit_kg, 1e6, unit="kg")
+    depth_m = validate.positive("depth_m", depth_m, MAX_DEPTH_M, unit="m")
     budget_cfg = getattr(mission, "search", None)
-    budget = _int_option("topologies", topologies if topologies is not None else budget_cfg.topologies, 1)
-    base_seed = _int_option("seed", seed if seed is not None else budget_cfg.seed, 0)
-    max_iter = _int_option("slsqp_max_iter",
-                           slsqp_max_iter if slsqp_max_iter is not None else budget_cfg.slsqp_max_iter, 1)
+    budget = validate.integer("topologies", topologies if topologies is not None else budget_cfg.topologies, 1)
+    base_seed = validate.integer("seed", seed if seed is not None else budget_cfg.seed, 0)
+    max_iter = validate.integer("slsqp_max_iter",
+                                slsqp_max_iter if slsqp_max_iter is not None else budget_cfg.slsqp_max_iter, 1)
     if wall_time_s is None and budget_cfg is not None:
         wall_time_s = getattr(budget_cfg, "wall_time_s", None)
     if wall_time_s is not None:
-        wall_time_s = _positive("wall_time_s", wall_time_s)
+        wall_time_s = validate.positive("wall_time_s", wall_time_s, unit="s")
     if strategy is None:
         strategy = getattr(budget_cfg, "strategy", DEFAULT_STRATEGY)
     if strategy not in STRATEGIES:

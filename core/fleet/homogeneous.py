@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from core import validate
 from core.constants import DAY_S
 from core.errors import InputError
 from core.fleet.candidate import Candidate
@@ -62,10 +63,8 @@ def homogeneous_table(
     """Table II: for each N, the time of N identical vehicles of the design supplied
     for N (made for budget/N kg at full depth; None when that design is missing)."""
     bins = as_bins(bins)
-    if not math.isfinite(mass_budget_kg) or mass_budget_kg <= 0:
-        raise InputError("mass_budget_kg", f"must be a finite number > 0, got {mass_budget_kg}")
-    if not math.isfinite(charge_time_s) or charge_time_s < 0:
-        raise InputError("charge_time_s", f"must be a finite number >= 0, got {charge_time_s}")
+    validate.positive("mass_budget_kg", mass_budget_kg, unit="kg")
+    validate.number("charge_time_s", charge_time_s, 0, unit="s")
     total = sum(b.area_m2 for b in bins)
     rows: list[HomogeneousRow] = []
     for n in sorted(designs):

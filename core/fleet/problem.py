@@ -1,13 +1,13 @@
 """The fleet problem (15)–(20) in array form: usable candidates, sorted deepest first."""
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from core import validate
 from core.errors import InfeasibleError, InputError
 from core.fleet.candidate import Candidate, as_candidates
 from core.fleet.closed_form import max_area, time_for_area
@@ -69,14 +69,6 @@ class FleetProblem:
         return float(times[best]), x
 
 
-def _check_scalar(value: Any, field: str, *, positive: bool) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(field, f"must be a finite number, got {value!r}")
-    if positive and value <= 0 or value < 0:
-        raise InputError(field, f"must be {'> 0' if positive else '>= 0'}, got {value}")
-    return float(value)
-
-
 def build_problem(
     candidates: Iterable[Candidate | Mapping[str, Any]],
     bins: Iterable[DepthBin | Mapping[str, Any]],
@@ -89,8 +81,8 @@ def build_problem(
     if len(cands) > MAX_CANDIDATES:
         raise InputError("candidates", f"at most {MAX_CANDIDATES} candidates, got {len(cands)}")
     bins = as_bins(bins)
-    budget = _check_scalar(mass_budget_kg, "mass_budget_kg", positive=True)
-    t_charge = _check_scalar(charge_time_s, "charge_time_s", positive=False)
+    budget = validate.positive("mass_budget_kg", mass_budget_kg, unit="kg")
+    t_charge = validate.number("charge_time_s", charge_time_s, 0, unit="s")
     allowance = budget * (1.0 + MASS_RTOL)
     deepest = bins[-1].hi_m
     lvl = levels(np.array([c.depth_m for c in cands]), bins)

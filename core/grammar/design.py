@@ -5,6 +5,7 @@ from collections import Counter
 from dataclasses import dataclass, field, replace
 from typing import Any, Iterable, Mapping
 
+from core import validate
 from core.catalog import Catalog, load_catalog
 from core.errors import InputError
 from core.geometry.topology import HullTopology
@@ -174,11 +175,8 @@ class Design:
         be a complete, well-formed design.
         """
         g, c = resolve(grammar, catalog)
-        if not isinstance(data, Mapping):
-            raise InputError("design", "must be a JSON object")
-        fmt = data.get("format", JSON_FORMAT)
-        if fmt != JSON_FORMAT:
-            raise InputError("format", f"{fmt!r} is not {JSON_FORMAT!r}")
+        validate.mapping("design", data, "a JSON object")
+        validate.one_of("format", data.get("format", JSON_FORMAT), (JSON_FORMAT,))
         graph = _graph_from_json(data)
         steps = _steps_from_json(data.get("derivation") or [])
         if steps:
@@ -190,9 +188,7 @@ class Design:
             design = cls(graph, (), None, g, c).finalize()
         theta = data.get("theta")
         if theta is not None:
-            if not isinstance(theta, Mapping):
-                raise InputError("theta", "must be an object of name: number")
-            design = design.with_theta(theta)
+            design = design.with_theta(validate.mapping("theta", theta, "an object of name: number"))
         return design
 
 
@@ -203,13 +199,8 @@ def derive(
     g, c = resolve(grammar, catalog)
     b = Builder(g)
     done = []
-    for step in steps:
-        try:
-            name, nid = step
-        except (TypeError, ValueError):
-            raise InputError("derivation", f"step {step!r} is not a (rule_name, node_id) pair") from None
-        if not isinstance(name, str) or isinstance(nid, bool) or not isinstance(nid, int):
-            raise InputError("derivation", f"step {step!r} is not a (rule_name, node_id) pair")
+    for i, step in enumerate(steps):
+        name, nid = _step(f"derivation[{i}]", step)
         b.apply(g.rule(name, nid), nid)
         done.append((name, nid))
     return Design(b.freeze(), tuple(done), None, g, c)
@@ -218,57 +209,44 @@ def derive(
 # ---- helpers ---------------------------------------------------------------------
 
 def _graph_from_json(data: Mapping[str, Any]) -> DesignGraph:
-    raw_nodes, raw_edges = data.get("nodes"), data.get("edges")
-    if not isinstance(raw_nodes, list) or not raw_nodes:
-        raise InputError("nodes", "must be a non-empty list")
-    if not isinstance(raw_edges, list):
-        raise InputError("edges", "must be a list")
+    raw_nodes = validate.array("nodes", data.get("nodes"), "a non-empty list", non_empty=True)
+    raw_edges = validate.array("edges", data.get("edges"))
     nodes: dict[int, Node] = {}
     for i, rn in enumerate(raw_nodes):
         f = f"nodes[{i}]"
-        if not isinstance(rn, Mapping):
-            raise InputError(f, "must be an object {id, symbol, model, attrs}")
-        nid, sym, model, attrs = rn.get("id"), rn.get("symbol"), rn.get("model"), rn.get("attrs", {})
-        if isinstance(nid, bool) or not isinstance(nid, int) or nid < 0:
-            raise InputError(f"{f}.id", "must be an integer ≥ 0")
+        validate.mapping(f, rn, "an object {id, symbol, model, attrs}")
+        nid = validate.integer(f"{f}.id", rn.get("id"), 0)
         if nid in nodes:
             raise InputError(f"{f}.id", f"duplicate node id {nid}")
-        if not isinstance(sym, str) or not sym:
-            raise InputError(f"{f}.symbol", "must be a non-empty string")
-        if model is not None and not isinstance(model, str):
-            raise InputError(f"{f}.model", "must be a string or null")
-        if not isinstance(attrs, Mapping) or not all(
-            isinstance(k, str) and isinstance(v, (bool, str)) for k, v in attrs.items()
-        ):
+        sym = validate.text(f"{f}.symbol", rn.get("symbol"))
+        model = validate.text(f"{f}.model", rn.get("model"), optional=True, non_empty=False)
+        attrs = validate.mapping(f"{f}.attrs", rn.get("attrs", {}), "an object of name: boolean or string")
+        if not all(isinstance(k, str) and isinstance(v, (bool, str)) for k, v in attrs.items()):
             raise InputError(f"{f}.attrs", "must map names to booleans or strings")
         nodes[nid] = Node(nid, sym, model, tuple(sorted(attrs.items())))
+    ids = sorted(nodes)
     edges = set()
     for i, re_ in enumerate(raw_edges):
         f = f"edges[{i}]"
-        if not isinstance(re_, Mapping):
-            raise InputError(f, "must be an object {src, dst, kind}")
-        src, dst, kind = re_.get("src"), re_.get("dst"), re_.get("kind")
-        for name, v in (("src", src), ("dst", dst)):
-            if isinstance(v, bool) or not isinstance(v, int) or v not in nodes:
-                raise InputError(f"{f}.{name}", f"{v!r} is not a node id")
-        if kind not in EDGE_KINDS:
-            raise InputError(f"{f}.kind", f"{kind!r} is not one of {EDGE_KINDS}")
-        edges.add(Edge(src, dst, kind))
-    next_id = data.get("next_id", max(nodes) + 1)
-    if isinstance(next_id, bool) or not isinstance(next_id, int) or next_id <= max(nodes):
-        raise InputError("next_id", f"must be an integer > every node id ({max(nodes)})")
-    return DesignGraph(tuple(nodes[i] for i in sorted(nodes)), tuple(sorted(edges)), next_id)
+        validate.mapping(f, re_, "an object {src, dst, kind}")
+        src, dst = (validate.one_of(f"{f}.{end}", validate.integer(f"{f}.{end}", re_.get(end), 0), ids)
+                    for end in ("src", "dst"))
+        edges.add(Edge(src, dst, validate.one_of(f"{f}.kind", re_.get("kind"), EDGE_KINDS)))
+    next_id = validate.integer("next_id", data.get("next_id", ids[-1] + 1), ids[-1] + 1)
+    return DesignGraph(tuple(nodes[i] for i in ids), tuple(sorted(edges)), next_id)
+
+
+def _step(field: str, step: Any) -> Step:
+    """A derivation step: a (rule_name, node_id) pair."""
+    try:
+        name, nid = step
+    except (TypeError, ValueError):
+        raise InputError(field, f"must be a [rule_name, node_id] pair, got {step!r}") from None
+    if not isinstance(name, str) or not validate.is_integer(nid):
+        raise InputError(field, f"must be a [rule_name, node_id] pair, got {step!r}")
+    return name, int(nid)
 
 
 def _steps_from_json(raw: Any) -> list[Step]:
-    if not isinstance(raw, list):
-        raise InputError("derivation", "must be a list of [rule_name, node_id]")
-    steps = []
-    for i, s in enumerate(raw):
-        if (
-            not isinstance(s, (list, tuple)) or len(s) != 2 or not isinstance(s[0], str)
-            or isinstance(s[1], bool) or not isinstance(s[1], int)
-        ):
-            raise InputError(f"derivation[{i}]", f"{s!r} is not [rule_name, node_id]")
-        steps.append((s[0], s[1]))
-    return steps
+    validate.array("derivation", raw, "a list of [rule_name, node_id] pairs")
+    return [_step(f"derivation[{i}]", s) for i, s in enumerate(raw)]

@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from core import validate
 from core.catalog import Catalog
-from core.errors import AuvfleetError, InputError
+from core.errors import AuvfleetError
 from core.grammar.derivation import Builder, check_complete
 from core.grammar.design import Design, resolve
 from core.grammar.errors import GrammarError
@@ -28,10 +29,8 @@ def sample_design(
     """
     if isinstance(seed, np.random.Generator):
         rng = seed
-    elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
-        rng = np.random.default_rng(int(seed))
     else:
-        raise InputError("seed", f"must be an integer ≥ 0 (or a numpy Generator), got {seed!r}")
+        rng = np.random.default_rng(validate.integer("seed", seed, 0))
     g, c = resolve(grammar, catalog)
     for _ in range(MAX_ATTEMPTS):
         b = Builder(g)

@@ -27,6 +27,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from typing import Any, Callable
 
+from core import validate
 from core.errors import InputError
 from core.fleet import homogeneous_table, solve_fleet
 from core.mission.spec import mission_from_dict
@@ -298,14 +299,11 @@ def _search_cell(args: tuple[dict, float, float, int, int, int]) -> dict[str, An
 
 def check_options(factor: float, cells: int, workers: int, seed: int | None) -> None:
     """Bounds of budget_check's options; InputError names the option and its range."""
-    if not (isinstance(factor, (int, float)) and math.isfinite(factor) and 1.0 < factor <= FACTOR_MAX):
-        raise InputError("--factor", f"must be a number in (1, {FACTOR_MAX:g}], got {factor}")
-    if isinstance(cells, bool) or not isinstance(cells, int) or not CELLS_MIN <= cells <= CELLS_MAX:
-        raise InputError("--cells", f"must be an integer in [{CELLS_MIN}, {CELLS_MAX}], got {cells}")
-    if isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 64:
-        raise InputError("--workers", f"must be an integer in [1, 64], got {workers}")
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63):
-        raise InputError("--seed", f"must be an integer in [0, 2^63 - 1], got {seed}")
+    validate.number("--factor", factor, 1.0, FACTOR_MAX, lo_open=True)
+    validate.integer("--cells", cells, CELLS_MIN, CELLS_MAX)
+    validate.integer("--workers", workers, 1, 64)
+    if seed is not None:
+        validate.integer("--seed", seed, 0, 2**63 - 1)
 
 
 def budget_check(run: RunData, *, factor: float = DEFAULT_FACTOR, cells: int = DEFAULT_CELLS, workers: int = 2,
