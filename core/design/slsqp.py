@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import nlopt
 import numpy as np
@@ -118,6 +118,10 @@ class _Run:
         self.since_gain = 0
         self.best_grad_viol = np.inf
         self.since_viol_gain = 0
+
+    def kept(self) -> list[np.ndarray]:
+        """The points kept during the run: best feasible, best merit, least violation, last."""
+        return [x for x in (self.best_x, self.best_merit_x, self.best_any_x, self.last_x) if x is not None]
 
     def stop(self, reason: str) -> None:
         if self.reason is None:
@@ -248,62 +252,16 @@ def minimize(
     """
     t0 = time.perf_counter()
     x0 = np.clip(np.asarray(x0, dtype=float), lower, upper)
-    n = x0.size
     eq_tol = np.asarray(eq_tol, dtype=float)
     ineq_tol = np.asarray(ineq_tol, dtype=float)
-    opt = nlopt.opt(nlopt.LD_SLSQP, n)
+    opt = nlopt.opt(nlopt.LD_SLSQP, x0.size)
     run = _Run(opt, evaluate, eq_tol, ineq_tol, should_stop, stall_iters, stall_rtol, stall_violation)
-    opt.set_min_objective(run.objective)
-    if eq_tol.size:
-        opt.add_equality_mconstraint(run.equalities, list(eq_tol))
-    if ineq_tol.size:
-        opt.add_inequality_mconstraint(run.inequalities, list(ineq_tol))
-    opt.set_lower_bounds(list(map(float, lower)))
-    opt.set_upper_bounds(list(map(float, upper)))
-    opt.set_maxeval(int(max_iter))
-    opt.set_xtol_rel(xtol_rel)
-    opt.set_ftol_rel(ftol_rel)
-    if max_time_s is not None:
-        opt.set_maxtime(float(max_time_s))
-
-    x_out = x0
-    try:
-        x_out = np.asarray(opt.optimize(x0), dtype=float)
-        code = int(opt.last_optimize_result())
-    except nlopt.ForcedStop:
-        code = nlopt.FORCED_STOP
-    except nlopt.RoundoffLimited:
-        code = nlopt.ROUNDOFF_LIMITED
-        run.reason = run.reason or "roundoff limited"
-    except Exception as exc:  # SystemError from callbacks, RuntimeError = FAILURE, ...
-        code = int(opt.last_optimize_result())
-        run.reason = run.reason or f"NLopt {type(exc).__name__}: {exc}"
-    if code == nlopt.FORCED_STOP and run.reason is None and not run.stalled:
-        run.reason = "forced stop"
+    _configure(opt, run, lower, upper, max_iter=max_iter, xtol_rel=xtol_rel, ftol_rel=ftol_rel,
+               max_time_s=max_time_s)
+    x_out, code = _optimize(opt, run, x0)
 
     # Verify the returned point ourselves; fall back on the best feasible point seen.
-    def rank(viol: float, f: float) -> tuple[int, float]:
-        if viol <= 0.0:
-            return (0, f)
-        return (1, f + STALL_PENALTY * viol) if viol <= stall_violation else (2, viol)
-
-    best: tuple[float, float, np.ndarray] | None = None
-    seen = [run.best_x, run.best_merit_x, run.best_any_x, run.last_x]
-    checked: set[bytes] = set()
-    for x in [x_out] + [x for x in seen if x is not None]:
-        x = np.clip(x, lower, upper)
-        if x.tobytes() in checked:  # these often coincide; each point is re-checked once
-            continue
-        checked.add(x.tobytes())
-        try:
-            ev = evaluate(x, False)
-        except Exception:
-            continue
-        if not ev.finite():
-            continue
-        viol = violation(ev, eq_tol, ineq_tol)
-        if best is None or rank(viol, ev.f) < rank(best[0], best[1]):
-            best = (viol, ev.f, x)
+    best = _best_verified(evaluate, [x_out, *run.kept()], lower, upper, eq_tol, ineq_tol, stall_violation)
     if best is None:
         x_fin = run.best_any_x if run.best_any_x is not None else x0
         viol, f_val = float(run.best_viol), float("nan")
@@ -321,3 +279,71 @@ def minimize(
         wall_s=time.perf_counter() - t0,
         reason=run.reason,
     )
+
+
+def _configure(opt: nlopt.opt, run: _Run, lower: np.ndarray, upper: np.ndarray, *, max_iter: int,
+               xtol_rel: float, ftol_rel: float, max_time_s: float | None) -> None:
+    """The run's callbacks, bounds and stopping rules on NLopt's optimiser."""
+    opt.set_min_objective(run.objective)
+    if run.eq_tol.size:
+        opt.add_equality_mconstraint(run.equalities, list(run.eq_tol))
+    if run.ineq_tol.size:
+        opt.add_inequality_mconstraint(run.inequalities, list(run.ineq_tol))
+    opt.set_lower_bounds(list(map(float, lower)))
+    opt.set_upper_bounds(list(map(float, upper)))
+    opt.set_maxeval(int(max_iter))
+    opt.set_xtol_rel(xtol_rel)
+    opt.set_ftol_rel(ftol_rel)
+    if max_time_s is not None:
+        opt.set_maxtime(float(max_time_s))
+
+
+def _optimize(opt: nlopt.opt, run: _Run, x0: np.ndarray) -> tuple[np.ndarray, int]:
+    """NLopt from x0: the point it returns (x0 if it raised) and its result code; why it
+    stopped early goes to `run.reason`."""
+    x_out = x0
+    try:
+        x_out = np.asarray(opt.optimize(x0), dtype=float)
+        code = int(opt.last_optimize_result())
+    except nlopt.ForcedStop:
+        code = nlopt.FORCED_STOP
+    except nlopt.RoundoffLimited:
+        code = nlopt.ROUNDOFF_LIMITED
+        run.reason = run.reason or "roundoff limited"
+    except Exception as exc:  # SystemError from callbacks, RuntimeError = FAILURE, ...
+        code = int(opt.last_optimize_result())
+        run.reason = run.reason or f"NLopt {type(exc).__name__}: {exc}"
+    if code == nlopt.FORCED_STOP and run.reason is None and not run.stalled:
+        run.reason = "forced stop"
+    return x_out, code
+
+
+def _rank(viol: float, f: float, stall_violation: float) -> tuple[int, float]:
+    """Feasible points by f, then near-feasible ones by the stall merit, then the rest by violation."""
+    if viol <= 0.0:
+        return (0, f)
+    return (1, f + STALL_PENALTY * viol) if viol <= stall_violation else (2, viol)
+
+
+def _best_verified(evaluate: EvaluateFn, points: list[np.ndarray], lower: np.ndarray, upper: np.ndarray,
+                   eq_tol: np.ndarray, ineq_tol: np.ndarray,
+                   stall_violation: float) -> tuple[float, float, np.ndarray] | None:
+    """(violation, f, x) of the best of `points` (clipped to the bounds), each evaluated afresh
+    once; None if none of them evaluates to finite values."""
+    best: tuple[float, float, np.ndarray] | None = None
+    checked: set[bytes] = set()
+    for x in points:
+        x = np.clip(x, lower, upper)
+        if x.tobytes() in checked:  # these often coincide; each point is re-checked once
+            continue
+        checked.add(x.tobytes())
+        try:
+            ev = evaluate(x, False)
+        except Exception:
+            continue
+        if not ev.finite():
+            continue
+        viol = violation(ev, eq_tol, ineq_tol)
+        if best is None or _rank(viol, ev.f, stall_violation) < _rank(best[0], best[1], stall_violation):
+            best = (viol, ev.f, x)
+    return best
