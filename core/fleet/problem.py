@@ -1,13 +1,13 @@
 """The fleet problem (15)–(20) in array form: usable candidates, sorted deepest first."""
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from core import validate
 from core.errors import InfeasibleError, InputError
 from core.fleet.candidate import Candidate, as_candidates
 from core.fleet.closed_form import max_area, time_for_area
@@ -57,12 +57,6 @@ class FleetProblem:
         """a_i(T) of eq. (21) for every usable candidate."""
         return max_area(time_limit_s, self.rate, self.t_survey, self.t_transit, self.charge_time_s)
 
-    def tail_areas(self, counts: np.ndarray, time_limit_s: float) -> np.ndarray:
-        """Right-hand sides of eq. (20): Σ_{ℓ_i > j} k_i a_i(T), one per j."""
-        contrib = np.asarray(counts, dtype=float) * self.areas(time_limit_s)
-        k = len(self.bins)
-        return np.array([contrib[self.level > j].sum() for j in range(k)])
-
     def homogeneous_upper_bound(self) -> tuple[float, np.ndarray]:
         """Best fleet of one full-depth type, as many as fit: a feasible start for the search."""
         full = np.flatnonzero(self.level == len(self.bins))
@@ -73,14 +67,6 @@ class FleetProblem:
         x = np.zeros(self.n, dtype=np.int64)
         x[full[best]] = int(counts[best])
         return float(times[best]), x
-
-
-def _check_scalar(value: Any, field: str, *, positive: bool) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(field, f"must be a finite number, got {value!r}")
-    if positive and value <= 0 or value < 0:
-        raise InputError(field, f"must be {'> 0' if positive else '>= 0'}, got {value}")
-    return float(value)
 
 
 def build_problem(
@@ -95,8 +81,8 @@ def build_problem(
     if len(cands) > MAX_CANDIDATES:
         raise InputError("candidates", f"at most {MAX_CANDIDATES} candidates, got {len(cands)}")
     bins = as_bins(bins)
-    budget = _check_scalar(mass_budget_kg, "mass_budget_kg", positive=True)
-    t_charge = _check_scalar(charge_time_s, "charge_time_s", positive=False)
+    budget = validate.positive("mass_budget_kg", mass_budget_kg, unit="kg")
+    t_charge = validate.number("charge_time_s", charge_time_s, 0, unit="s")
     allowance = budget * (1.0 + MASS_RTOL)
     deepest = bins[-1].hi_m
     lvl = levels(np.array([c.depth_m for c in cands]), bins)
