@@ -34,16 +34,16 @@ import os
 import statistics
 import time
 import types
-from typing import Callable
+from collections.abc import Callable
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from _one_core import pin_to_one_core  # noqa: E402
-import nlopt  # noqa: E402
-import numpy as np  # noqa: E402
+import nlopt
+import numpy as np
+from _one_core import pin_to_one_core
 
-from core.design import slsqp  # noqa: E402
-from core.design.slsqp import Evaluation, minimize  # noqa: E402
+from core.design import slsqp
+from core.design.slsqp import Evaluation, minimize
 
 STALL_ITERS = 12  # as core.design.continuous
 XTOL_REL, FTOL_REL = 1e-4, 1e-6  # as core.design.continuous
@@ -171,7 +171,7 @@ class Replay:
         self.r_in, self.g_in = np.empty(m_in), np.empty((m_in, n))
         self.callbacks = 0
 
-    def __call__(self, algorithm: int, n: int) -> "Replay":  # nlopt.opt(algorithm, n)
+    def __call__(self, algorithm: int, n: int) -> Replay:  # nlopt.opt(algorithm, n)
         self.stopped = False
         self.callbacks = 0
         return self

@@ -19,20 +19,20 @@ import argparse
 import os
 import statistics
 import time
-from typing import Callable
+from collections.abc import Callable
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from _one_core import pin_to_one_core  # noqa: E402
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
+import numpy as np
+import torch
+from _one_core import pin_to_one_core
 
-from core.catalog import load_catalog  # noqa: E402
-from core.design.initial import initial_theta  # noqa: E402
-from core.design.topology_problem import DesignTask, TopologyProblem  # noqa: E402
-from core.design.slsqp import Evaluation  # noqa: E402
-from core.grammar import sample_design  # noqa: E402
-from core.physics import PRESETS, physics_preset  # noqa: E402
+from core.catalog import load_catalog
+from core.design.initial import initial_theta
+from core.design.slsqp import Evaluation
+from core.design.topology_problem import DesignTask, TopologyProblem
+from core.grammar import sample_design
+from core.physics import PRESETS, physics_preset
 
 PATHS = ("native", "torch")
 POINTS = 16  # distinct points cycled through

@@ -19,10 +19,9 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, Literal, get_args
 
 from core import validate
-from core.constants import G, SEAWATER_DENSITY, SEAWATER_KINEMATIC_VISCOSITY
+from core.constants import SEAWATER_DENSITY, SEAWATER_KINEMATIC_VISCOSITY, G
 from core.errors import InputError
 from core.sim.curves import REFERENCES, DragCurves
-
 
 PowerModel = Literal["thrust_speed", "actuator_disk"]
 Buckling = Literal["long_tube", "finite_length"]

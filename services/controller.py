@@ -188,7 +188,7 @@ class _ConsumerPool:
                 job = self._jobs.popleft()
             try:
                 job()
-            except Exception:  # noqa: BLE001 - one job's bug must not kill the pool thread
+            except Exception:
                 log.exception("stream consumer failed")
 
 
@@ -263,7 +263,7 @@ class Controller:
         while not self._stop.is_set():
             try:
                 self.step()
-            except Exception:  # noqa: BLE001 - keep the controller alive; reported by /healthz
+            except Exception:
                 log.exception("controller step failed (%d in a row)", self.consecutive_failures)
             self._wake.wait(self.settings.poll_interval_s)
             self._wake.clear()
@@ -423,7 +423,7 @@ class Controller:
                 raise  # locked, disk, schema, pool: the step fails, the mission stays queued
             except PlanRejected as exc:
                 self._fail_queued(mission_id, str(exc))
-            except Exception as exc:  # noqa: BLE001 - any other error is this mission's
+            except Exception as exc:
                 self._fail_queued(mission_id, f"could not be planned: {short_reason(exc)}")
 
     def _compute_plan(self, mission_id: int, spec: dict[str, Any]) -> _Plan:
@@ -628,7 +628,7 @@ class Controller:
                         stream.design_id, self.settings.cancel_grace_s)
             try:
                 ray.cancel(stream.generator, force=True)
-            except Exception:  # noqa: BLE001 - best effort
+            except Exception:
                 log.exception("force cancel failed")
 
     # ---- Ray tasks and their streams -----------------------------------------------
@@ -648,7 +648,7 @@ class Controller:
                     max_retries=self.settings.task_max_retries,
                     name=f"design {mass:g}kg {depth:g}m",
                 ).remote(spec, mass, depth, self.settings.render_images)
-        except Exception as exc:  # noqa: BLE001 - the design fails, the controller carries on
+        except Exception as exc:
             self._finish_design(design_id, DesignStatus.failed, f"could not submit the Ray task: {exc}")
             return
         self._streams[design_id] = _Stream(design_id, generator)
@@ -682,7 +682,7 @@ class Controller:
                 status, error = DesignStatus.cancelled, "cancelled"
             else:
                 status, error = DesignStatus.failed, f"{type(exc).__name__}: {str(exc).strip().splitlines()[0]}"
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:
             status, error = DesignStatus.failed, f"{type(exc).__name__}: {exc}"
         finally:
             if stream.cancel_requested_at is not None:
@@ -758,7 +758,7 @@ class Controller:
             error = None
         except (InfeasibleError, InputError, AuvfleetError) as exc:
             result, error = None, str(exc)
-        except Exception as exc:  # noqa: BLE001 - a solver bug fails the mission, not the controller
+        except Exception as exc:
             log.exception("fleet solver crashed on mission %s", mission_id)
             result, error = None, f"fleet solver error: {type(exc).__name__}: {exc}"
         elapsed = time.perf_counter() - started
@@ -781,7 +781,7 @@ class Controller:
                 m.finished_at = utcnow()
         except DATABASE_DOWN:
             raise  # the step fails and the mission is solved again
-        except Exception as exc:  # noqa: BLE001 - a fleet that cannot be stored fails this mission only
+        except Exception as exc:
             log.exception("could not store the fleet of mission %s", mission_id)
             with self._lock, self.db.write_session.begin() as s:
                 m = s.get(MissionRow, mission_id)

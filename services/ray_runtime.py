@@ -85,5 +85,5 @@ def ray_status() -> dict[str, Any]:
             "address": getattr(context, "gcs_address", None),
             "error": None,
         }
-    except Exception as exc:  # noqa: BLE001 - reported by /healthz
+    except Exception as exc:
         return {"ok": False, "cpus": 0, "address": None, "error": f"{type(exc).__name__}: {exc}"}

@@ -7,8 +7,8 @@ from sqlalchemy.orm import Session
 from core.design.records import DesignRecord
 from core.errors import InputError
 from core.fleet.record import FleetRecord
-from core.states import DesignStatus
 from core.report.data import DesignEntry, RunData
+from core.states import DesignStatus
 from services.db.tables import DesignTaskRow, EvaluationRow, MissionRow
 
 

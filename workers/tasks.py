@@ -70,7 +70,7 @@ def relay(
                     return
                 put(("item", item))
             put(("end", None))
-        except BaseException as exc:  # noqa: BLE001 - handed to the consumer thread
+        except BaseException as exc:
             put(("error", exc))
 
     thread = threading.Thread(target=work, name="design-search", daemon=True)
@@ -103,7 +103,7 @@ def design_artifacts(design: DesignRecord, render: bool) -> dict[str, Any]:
         out["stl"], out["glb"] = vehicle.mesh("stl"), vehicle.mesh("glb")
         if render:
             out["png"] = render_png(vehicle, design.candidate.survey_rate_m2s)
-    except Exception as exc:  # noqa: BLE001 - a design without a picture is still a design
+    except Exception as exc:
         out["error"] = f"{type(exc).__name__}: {exc}"
     return out
 

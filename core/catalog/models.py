@@ -42,7 +42,7 @@ class ThrusterModel(_Entry):
         return math.pi * (self.prop_diameter_m / 2.0) ** 2
 
     @model_validator(mode="after")
-    def _propeller_inside_body(self) -> "ThrusterModel":
+    def _propeller_inside_body(self) -> ThrusterModel:
         if self.prop_diameter_m > self.body_diameter_m:
             raise ValueError("prop_diameter_m must not exceed body_diameter_m")
         return self
@@ -65,7 +65,7 @@ class BayModel(_Entry):
     diameter_m: Positive
 
     @model_validator(mode="after")
-    def _volume_fits_envelope(self) -> "BayModel":
+    def _volume_fits_envelope(self) -> BayModel:
         envelope = math.pi * (self.diameter_m / 2.0) ** 2 * self.length_m
         if self.volume_m3 > envelope * (1.0 + 1e-6):
             raise ValueError(
@@ -110,7 +110,7 @@ class Catalog(_Record):
     defaults: CatalogDefaults
 
     @model_validator(mode="after")
-    def _defaults_exist(self) -> "Catalog":
+    def _defaults_exist(self) -> Catalog:
         d = self.defaults
         for field, table in (
             ("hull_material", self.hull_materials),

@@ -8,15 +8,16 @@ from scratch at the returned θ (a positive NLopt code is not proof).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable
+from typing import Any
 
 import nlopt
 import numpy as np
 
 from core.design.initial import initial_theta
-from core.design.topology_problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
 from core.design.slsqp import Evaluation, minimize, violation
+from core.design.topology_problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
 from core.grammar import Design
 
 XTOL_REL = 1e-4

@@ -28,12 +28,11 @@ import numpy as np
 
 from core.catalog import Catalog
 from core.design.initial import initial_theta
-from core.design.topology_problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
 from core.design.slsqp import violation
+from core.design.topology_problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
 from core.grammar import Design, sample_design
 from core.grammar.edits import Realised, edit
 from core.mission.spec import STRATEGIES  # the values `search.strategy` allows
-
 
 INITIAL_FRACTION = 0.25  # share of the budget drawn at random before any edit (at least MIN_INITIAL)
 MIN_INITIAL = 2
@@ -113,7 +112,7 @@ class EvolveProposer:
         del self.elite[ELITE:]
 
 
-def proposer(strategy: str, rng: np.random.Generator, catalog: Catalog, budget: int):  # noqa: ANN201
+def proposer(strategy: str, rng: np.random.Generator, catalog: Catalog, budget: int):
     if strategy == "random":
         return RandomProposer(rng, catalog)
     if strategy == "evolve":

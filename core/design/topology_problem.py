@@ -28,8 +28,8 @@ import numpy as np
 import torch
 
 from core import validate
-from core.constants import MAX_DEPTH_M
 from core.catalog import Catalog, load_catalog
+from core.constants import MAX_DEPTH_M
 from core.design.native import native_evaluator
 from core.design.slsqp import Evaluation
 from core.errors import InputError
@@ -41,8 +41,8 @@ from core.mission.energy import MissionConstants, Sortie, sortie
 from core.physics import PAPER, Physics, physics_preset
 from core.sim.body import RigidBody
 from core.sim.curves import DragCurves
-from core.sim.thruster import disk_area
 from core.sim.resistance import hull_surge_wrench, unit_surge_terms
+from core.sim.thruster import disk_area
 from core.sim.trim import EQUATION_NAMES, trim_equations, trim_residual
 
 Tensor = torch.Tensor

@@ -19,22 +19,23 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import replace
-from typing import Any, Callable, Iterator
+from typing import Any
 
 import numpy as np
 
 from core import validate
-from core.constants import MAX_DEPTH_M
 from core.catalog import Catalog, load_catalog
+from core.constants import MAX_DEPTH_M
 from core.design.continuous import POLISH_MARGIN, ContinuousResult, optimize_topology, polish
 from core.design.evolve import STRATEGIES, proposer, start_thetas
 from core.design.lightest import lightest_vehicle
-from core.design.topology_problem import DesignTask, TopologyProblem
-from core.physics import PAPER, Physics
 from core.design.records import DesignRecord, TopologyRecord, design_record
+from core.design.topology_problem import DesignTask, TopologyProblem
 from core.errors import AuvfleetError, InfeasibleError, InputError
 from core.mission.spec import DEFAULT_STRATEGY
+from core.physics import PAPER, Physics
 
 MAX_DRAWS_PER_TOPOLOGY = 50  # duplicate draws allowed per budgeted topology before giving up
 

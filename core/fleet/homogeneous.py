@@ -23,7 +23,6 @@ from core.fleet.problem import MASS_RTOL
 from core.mission.spec import DepthBin
 
 
-
 @dataclass(frozen=True)
 class HomogeneousRow:
     """One row of Table II: N vehicles of one design, each at most budget/N kg."""

@@ -16,9 +16,9 @@ the two elements they join, so it is watertight for every θ.
 """
 from __future__ import annotations
 
-import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping, Union
+from typing import Union
 
 import numpy as np
 import torch

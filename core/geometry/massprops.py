@@ -73,29 +73,29 @@ class Moments:
         return tr[..., None, None] * torch.eye(3, dtype=DTYPE) - S
 
     @staticmethod
-    def zero() -> "Moments":
+    def zero() -> Moments:
         return Moments(torch.zeros((), dtype=DTYPE), torch.zeros(3, dtype=DTYPE), torch.zeros(3, 3, dtype=DTYPE))
 
     @staticmethod
-    def stack(items: "list[Moments]") -> "Moments":
+    def stack(items: list[Moments]) -> Moments:
         """n distributions as one with a trailing item axis: m [..., n], first [..., n, 3]."""
         seconds = [i.second for i in items]
         second = None if any(x is None for x in seconds) else torch.stack(seconds, -3)
         return Moments(torch.stack([i.m for i in items], -1), torch.stack([i.first for i in items], -2), second)
 
-    def take(self, idx: list[int]) -> "Moments":
+    def take(self, idx: list[int]) -> Moments:
         """The items `idx` of a stacked distribution."""
         second = None if self.second is None else self.second[..., idx, :, :]
         return Moments(self.m[..., idx], self.first[..., idx, :], second)
 
-    def weighted(self, k: ArrayLike) -> "Moments":
+    def weighted(self, k: ArrayLike) -> Moments:
         """Σ_i k_i · item_i of a stacked distribution (k [..., n] or a scalar)."""
         k = _t(k)
         second = None if self.second is None else (k[..., None, None] * self.second).sum(-3)
         return Moments((k * self.m).sum(-1), (k[..., None] * self.first).sum(-2), second)
 
     @staticmethod
-    def sum(items: "list[Moments]") -> "Moments":
+    def sum(items: list[Moments]) -> Moments:
         """Σ of several distributions in three tensor ops (shapes broadcast)."""
         if not items:
             return Moments.zero()

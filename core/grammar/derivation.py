@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from collections import Counter
-from typing import Iterable
+from collections.abc import Iterable
 
 from core.grammar.errors import GrammarError
 from core.grammar.graph import DesignGraph, Edge, Node

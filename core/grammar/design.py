@@ -2,8 +2,9 @@
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 from core import validate
 from core.catalog import Catalog, load_catalog
@@ -50,12 +51,12 @@ class Design:
 
     # ---- construction ---------------------------------------------------------
     @classmethod
-    def start(cls, grammar: Grammar | None = None, catalog: Catalog | None = None) -> "Design":
+    def start(cls, grammar: Grammar | None = None, catalog: Catalog | None = None) -> Design:
         """The axiom: one node 0 holding the start symbol."""
         g, c = resolve(grammar, catalog)
         return cls(Builder(g).freeze(), (), None, g, c)
 
-    def apply(self, rule_name: str, node_id: int) -> "Design":
+    def apply(self, rule_name: str, node_id: int) -> Design:
         """Apply one rule at one node (GrammarError naming both if it does not match)."""
         rule = self.grammar.rule(rule_name, node_id)
         b = Builder(self.grammar, self.graph)
@@ -74,7 +75,7 @@ class Design:
             return False
         return True
 
-    def finalize(self) -> "Design":
+    def finalize(self) -> Design:
         """Check completeness: no non-terminal left, grammar limits met, graph well formed."""
         check_complete(self.grammar, self.graph, self.steps)
         self._topology_unchecked()
@@ -85,12 +86,12 @@ class Design:
     def theta(self) -> dict[str, float] | None:
         return None if self.theta_items is None else dict(self.theta_items)
 
-    def with_theta(self, theta: Mapping[str, Any]) -> "Design":
+    def with_theta(self, theta: Mapping[str, Any]) -> Design:
         """A copy holding θ, validated against this topology's parameter layout."""
         checked = validate_theta(self, theta, self.catalog)
         return replace(self, theta_items=tuple(checked.items()))
 
-    def with_default_theta(self) -> "Design":
+    def with_default_theta(self) -> Design:
         return self.with_theta(default_theta(self, self.catalog))
 
     # ---- views ----------------------------------------------------------------
@@ -139,7 +140,7 @@ class Design:
             lines.append(f"{i}. {name} at node {nid}: {r.lhs} → {r.rhs_text()} ({r.description})")
         return "\n".join(lines)
 
-    def mirrored(self) -> "Design":
+    def mirrored(self) -> Design:
         """The mirror image (y → −y): port and starboard swapped. Not derivable as is, so
         the copy carries no derivation steps."""
         swap = {"port": "starboard", "starboard": "port"}
@@ -168,7 +169,7 @@ class Design:
     @classmethod
     def from_json(
         cls, data: Mapping[str, Any], grammar: Grammar | None = None, catalog: Catalog | None = None
-    ) -> "Design":
+    ) -> Design:
         """Inverse of to_json. Keys it does not own (hash, metrics, candidate, …) are ignored.
 
         With a derivation the graph is re-derived and must match; without one it must

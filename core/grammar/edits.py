@@ -14,8 +14,8 @@ search can carry the parent's θ over to the child for what they share.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Callable
 
 import numpy as np
 
@@ -111,7 +111,7 @@ def _empty_rule(grammar: Grammar, lhs: str) -> str:
     raise GrammarError(None, None, f"no rule ends {lhs} with nothing")
 
 
-def realise(layout: Layout, grammar: Grammar, catalog) -> Realised:  # noqa: ANN001
+def realise(layout: Layout, grammar: Grammar, catalog) -> Realised:
     """Derive `layout` from the axiom with the grammar's rules; GrammarError if a limit or the
     design's well-formedness forbids it (the returned design is finalized)."""
     b = Builder(grammar)
@@ -178,7 +178,7 @@ def _positions(layout: Layout, pred: Callable[[Item], bool]) -> list[tuple[int, 
     return [(k, j) for k, s in enumerate(layout.segments) for j, it in enumerate(s.items) if pred(it)]
 
 
-def _pick(rng: np.random.Generator, options: list):  # noqa: ANN202
+def _pick(rng: np.random.Generator, options: list):
     return options[int(rng.integers(len(options)))]
 
 

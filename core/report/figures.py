@@ -6,16 +6,13 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from core.constants import DAY_S
-from core.report import paper  # noqa: E402
-from core.report.data import DesignEntry, RunData  # noqa: E402
-from core.report.names import cell_name  # noqa: E402
-from core.report.render import _np, draw_side  # noqa: E402
-
+from core.report import paper
+from core.report.data import DesignEntry, RunData
+from core.report.names import cell_name
+from core.report.render import _np, draw_side
 
 
 def design_vehicle(entry: DesignEntry):

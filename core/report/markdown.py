@@ -7,7 +7,7 @@ from core.report.names import design_name
 from core.report.paper_comparison import best_homogeneous, comparison
 
 
-def _f(x, d: int = 1) -> str:  # noqa: ANN001
+def _f(x, d: int = 1) -> str:
     return "—" if x is None else f"{x:.{d}f}"
 
 

@@ -10,12 +10,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Polygon, Rectangle  # noqa: E402
-from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Polygon, Rectangle
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from core.geometry.vehicle import Vehicle, assemble  # noqa: E402
+from core.geometry.vehicle import Vehicle, assemble
 
 COLOURS = {"battery": "#f2c500", "bay": "#2f6fd6", "thruster": "#d62f2f", "end_cap": "#808080"}
 HULL_COLOUR = "#7fa7c9"

@@ -11,7 +11,6 @@ from collections.abc import Sequence
 import sqlalchemy as sa
 from alembic import op
 
-
 revision: str = '0003_monotone_library'
 down_revision: str | None = '0002_mission_client'
 branch_labels: str | Sequence[str] | None = None

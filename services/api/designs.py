@@ -20,7 +20,7 @@ SortKey = Literal["id", "-id", "mass_limit_kg", "-mass_limit_kg", "depth_m", "-d
 _errors = {404: {"model": ErrorOut}, 422: {"model": ErrorOut}}
 
 
-def _range(description: str):  # noqa: ANN202
+def _range(description: str):
     return Query(ge=0, le=1e12, allow_inf_nan=False, description=description)
 
 
@@ -73,7 +73,7 @@ MESH_TYPES = {"stl": "model/stl", "glb": "model/gltf-binary"}
 def get_mesh(
     design_id: DesignId,
     session: SessionDep,
-    format: Annotated[Literal["stl", "glb"], Query(description="stl or glb")] = "stl",  # noqa: A002
+    format: Annotated[Literal["stl", "glb"], Query(description="stl or glb")] = "stl",
 ) -> Response:
     d = get_or_404(session, DesignRow, design_id)
     data = d.mesh_stl if format == "stl" else d.mesh_glb

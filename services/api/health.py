@@ -24,7 +24,7 @@ def healthz(request: Request) -> JSONResponse:
         revision = current_revision(db)
         db_status = {"ok": revision == head_revision(), "detail": {
             "url": db.url, "revision": revision, "journal_mode": mode}}
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         db_status = {"ok": False, "detail": {"error": f"{type(exc).__name__}: {exc}"}}
     ray_info = ray_status()
     controller = request.app.state.controller

@@ -20,12 +20,12 @@ def default_server() -> str:
     return os.environ.get("AUVFLEET_SERVER") or f"http://{s.host}:{s.port}"
 
 
-def add_server_argument(parser) -> None:  # noqa: ANN001
+def add_server_argument(parser) -> None:
     parser.add_argument("--server", default=None, metavar="URL",
                         help="API base URL (default: $AUVFLEET_SERVER or http://HOST:PORT from settings)")
 
 
-def add_mission_view(subparsers, name: str, help_text: str, path: str,  # noqa: ANN001
+def add_mission_view(subparsers, name: str, help_text: str, path: str,
                      text: Callable[[dict[str, Any]], str]) -> None:
     """The subcommand `NAME ID [--server URL] [--json]`: GET /v1/missions/ID`path`, printed
     as `text(body)` (or the API's JSON)."""
@@ -36,7 +36,7 @@ def add_mission_view(subparsers, name: str, help_text: str, path: str,  # noqa: 
     p.set_defaults(func=partial(_print_mission_view, path=path, text=text))
 
 
-def _print_mission_view(args, *, path: str, text: Callable[[dict[str, Any]], str]) -> int:  # noqa: ANN001
+def _print_mission_view(args, *, path: str, text: Callable[[dict[str, Any]], str]) -> int:
     body = request("GET", args.server, f"/v1/missions/{args.id}{path}").json()
     print(json.dumps(body, indent=2) if args.json else text(body))
     return 0
@@ -63,7 +63,7 @@ def request(method: str, server: str | None, path: str, **kwargs: Any) -> Any:
     if response.status_code >= 400:
         try:
             message = response.json()["error"]["message"]
-        except Exception:  # noqa: BLE001
+        except Exception:
             message = response.text.strip()[:200]
         if response.status_code == 401:
             message += " (set AUVFLEET_API_TOKEN to the server's token)"

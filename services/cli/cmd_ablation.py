@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 
-def register(subparsers) -> None:  # noqa: ANN001
+def register(subparsers) -> None:
     p = subparsers.add_parser("ablation", help="re-optimise the library with one modelling choice switched at a time")
     p.add_argument("mission", help="mission YAML or JSON file")
     p.add_argument("--topologies", type=int, default=5, help="topologies per library cell, every row (default 5)")
@@ -15,7 +15,7 @@ def register(subparsers) -> None:  # noqa: ANN001
     p.set_defaults(func=run)
 
 
-def run(args) -> int:  # noqa: ANN001
+def run(args) -> int:
     from core.errors import InputError
     from core.mission.spec import load_mission
     from core.report.ablation import ablation, dump, markdown

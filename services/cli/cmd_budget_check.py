@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 
 
-def register(subparsers) -> None:  # noqa: ANN001
+def register(subparsers) -> None:
     # defaults and ranges: core/report/budget.py (not imported here, so `auvfleet` starts fast)
     p = subparsers.add_parser("budget-check",
                               help="re-search a spread of grid cells with more topologies; re-write the report")
@@ -36,11 +36,18 @@ def _number(option: str, text: str, kind: type, allowed: str) -> int | float:
         raise InputError(option, f"must be {allowed}, got {text!r}") from None
 
 
-def run(args) -> int:  # noqa: ANN001
+def run(args) -> int:
     from dataclasses import replace
 
-    from core.report.budget import (CELLS_MAX, CELLS_MIN, DEFAULT_CELLS, DEFAULT_FACTOR, FACTOR_MAX, budget_check,
-                                    check_options)
+    from core.report.budget import (
+        CELLS_MAX,
+        CELLS_MIN,
+        DEFAULT_CELLS,
+        DEFAULT_FACTOR,
+        FACTOR_MAX,
+        budget_check,
+        check_options,
+    )
     from core.report.build import write_report
     from services.cli.cmd_report import load_run
 

@@ -5,7 +5,7 @@ import os
 from pathlib import Path
 
 
-def register(subparsers) -> None:  # noqa: ANN001
+def register(subparsers) -> None:
     p = subparsers.add_parser("compare", help="finished runs of several physics presets, side by side with the paper")
     p.add_argument("runs", nargs="+", metavar="PRESET=RUN_DIR", help="e.g. paper=docs/results/paper")
     p.add_argument("-o", "--out", required=True, metavar="results.md", help="the Markdown page to write")
@@ -14,7 +14,7 @@ def register(subparsers) -> None:  # noqa: ANN001
     p.set_defaults(func=run)
 
 
-def run(args) -> int:  # noqa: ANN001
+def run(args) -> int:
     from core.errors import InputError
     from core.report.compare import compare_html, compare_markdown
     from core.report.data import RunData

@@ -30,8 +30,8 @@ def load_body(args):
     `auvfleet export`, L = its length, D = its diameter_smooth, every thruster's catalog
     body diameter as an appendage (as the design problem's trim)."""
     from core.geometry.vehicle import assemble
-    from core.sim.body import RigidBody
     from core.physics import physics_preset
+    from core.sim.body import RigidBody
 
     hydro = physics_preset(args.physics).hydro
     if not (math.isfinite(args.rho) and 0 < args.rho <= 1e4):

@@ -4,5 +4,5 @@ from __future__ import annotations
 from ._client import add_mission_view, fleet_text
 
 
-def register(subparsers) -> None:  # noqa: ANN001
+def register(subparsers) -> None:
     add_mission_view(subparsers, "fleet-of", "the optimal fleet of a finished mission", "/fleet", fleet_text)

@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 
-def register(subparsers) -> None:  # noqa: ANN001
+def register(subparsers) -> None:
     p = subparsers.add_parser("report", help="write the HTML report of a finished mission or run directory")
     p.add_argument("source", help="a mission id in the database, or a run directory holding run.json")
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output directory")
@@ -13,7 +13,7 @@ def register(subparsers) -> None:  # noqa: ANN001
     p.set_defaults(func=run)
 
 
-def load_run(source: str, db_path: str | None):  # noqa: ANN201
+def load_run(source: str, db_path: str | None):
     from core.errors import InputError
     from core.report.data import RunData
 
@@ -37,7 +37,7 @@ def load_run(source: str, db_path: str | None):  # noqa: ANN201
     return run
 
 
-def run(args) -> int:  # noqa: ANN001
+def run(args) -> int:
     from core.report.build import write_report
 
     path = write_report(load_run(args.source, args.db), args.out)

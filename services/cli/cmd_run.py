@@ -11,7 +11,7 @@ import sys
 import time
 
 
-def register(subparsers) -> None:  # noqa: ANN001
+def register(subparsers) -> None:
     p = subparsers.add_parser("run", help="run a mission end to end in-process and print the fleet")
     p.add_argument("mission", help="mission YAML or JSON file")
     p.add_argument("--db", default=None, metavar="PATH", help="SQLite file (default ./auvfleet.db)")
@@ -23,7 +23,7 @@ def register(subparsers) -> None:  # noqa: ANN001
     p.set_defaults(func=run)
 
 
-def run(args) -> int:  # noqa: ANN001
+def run(args) -> int:
     from dataclasses import replace
 
     from core.mission.spec import load_mission

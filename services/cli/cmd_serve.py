@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 
-def register(subparsers) -> None:  # noqa: ANN001
+def register(subparsers) -> None:
     p = subparsers.add_parser("serve", help="run the batch service (FastAPI + controller + Ray)")
     p.add_argument("--host", default=None, help="bind address (default from AUVFLEET_HOST, 127.0.0.1)")
     p.add_argument("--port", type=int, default=None, help="port (default from AUVFLEET_PORT, 8000)")
@@ -15,7 +15,7 @@ def register(subparsers) -> None:  # noqa: ANN001
     p.set_defaults(func=run)
 
 
-def settings_from_args(args):  # noqa: ANN001, ANN201
+def settings_from_args(args):
     from services.settings import Settings
 
     overrides = {k: v for k, v in {"host": args.host, "port": args.port, "db_path": args.db,
@@ -25,7 +25,7 @@ def settings_from_args(args):  # noqa: ANN001, ANN201
     return Settings(**overrides)
 
 
-def check_exposure(settings) -> None:  # noqa: ANN001
+def check_exposure(settings) -> None:
     """A non-loopback bind needs a token, or an explicit --insecure."""
     from core.errors import InputError
 
@@ -34,7 +34,7 @@ def check_exposure(settings) -> None:  # noqa: ANN001
                                    "(16+ characters) or pass --insecure")
 
 
-def run(args) -> int:  # noqa: ANN001
+def run(args) -> int:
     import logging
 
     import uvicorn

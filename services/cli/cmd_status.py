@@ -4,5 +4,5 @@ from __future__ import annotations
 from ._client import add_mission_view, status_table
 
 
-def register(subparsers) -> None:  # noqa: ANN001
+def register(subparsers) -> None:
     add_mission_view(subparsers, "status", "state and per-design progress of a mission", "", status_table)

@@ -11,7 +11,7 @@ from ._client import add_server_argument, request, show_progress
 from .progress import ProgressDisplay
 
 
-def register(subparsers) -> None:  # noqa: ANN001
+def register(subparsers) -> None:
     p = subparsers.add_parser("submit", help="submit a mission to the batch service")
     p.add_argument("mission", help="mission YAML or JSON file")
     add_server_argument(p)
@@ -31,7 +31,7 @@ def follow(server: str | None, mission_id: int, poll_s: float) -> dict:
             time.sleep(poll_s)
 
 
-def run(args) -> int:  # noqa: ANN001
+def run(args) -> int:
     from core.mission.spec import load_mission
 
     mission = load_mission(args.mission)  # validated locally first: errors name the field

@@ -40,7 +40,7 @@ REPORT_FILES = {"fig3_grid.png", "fig4_fleet.png", "table2.png", "convergence.pn
 _report_lock = threading.Lock()
 
 
-def _fmt(x, digits: int = 1) -> str:  # noqa: ANN001
+def _fmt(x, digits: int = 1) -> str:
     return "—" if x is None else (f"{x:.{digits}f}" if isinstance(x, (int, float)) else str(x))
 
 
@@ -73,7 +73,7 @@ def _sign_in(request: Request) -> RedirectResponse | None:
     return RedirectResponse(f"/login?next={quote(target, safe='')}", status_code=303)
 
 
-def _page(path: str, operation_id: str, summary: str):  # noqa: ANN202
+def _page(path: str, operation_id: str, summary: str):
     """The route of an HTML page (its JSON errors documented as such)."""
     return router.get(path, response_class=Response, operation_id=operation_id, responses=_page_responses,
                       summary=summary)
@@ -95,7 +95,7 @@ def login_page(request: Request, next_: Annotated[str, Query(alias="next", max_l
              summary="Sign in with the API token",
              responses={303: {"description": "signed in"}, 401: _html, 422: {"model": ErrorOut}})
 def login(request: Request, token: Annotated[str, Form(min_length=1, max_length=4096)],
-          next_: Annotated[str, Form(alias="next", max_length=2000)] = "/"):  # noqa: ANN201
+          next_: Annotated[str, Form(alias="next", max_length=2000)] = "/"):
     if not check_token(token, request):
         return templates.TemplateResponse(request, "login.html", {"next": _safe_next(next_), "error": "wrong token"},
                                           status_code=401)

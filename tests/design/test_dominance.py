@@ -8,8 +8,18 @@ import itertools
 import numpy as np
 import pytest
 
-from core.design.dominance import (Cell, Donor, best_floor, dominated, feasible_floor, inherited, refine, top_k,
-                                   violations, warm_starts)
+from core.design.dominance import (
+    Cell,
+    Donor,
+    best_floor,
+    dominated,
+    feasible_floor,
+    inherited,
+    refine,
+    top_k,
+    violations,
+    warm_starts,
+)
 from core.design.topology_problem import DesignTask
 from core.design.topology_search import best_design
 from core.mission import load_mission

@@ -7,10 +7,9 @@ import pytest
 import torch
 
 from core.design.topology_problem import DesignTask, TopologyProblem
-from core.sim import _native
-from core.sim import reference
+from core.sim import _native, reference
 from core.sim.hydro import hydro_wrench
-from core.sim.trim import SYMMETRIC_EQUATIONS, ALL_EQUATIONS, check_trim, trim_equations
+from core.sim.trim import ALL_EQUATIONS, SYMMETRIC_EQUATIONS, check_trim, trim_equations
 
 
 @pytest.fixture(scope="module")

@@ -5,11 +5,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fleet_instances import assert_feasible
 
 from core.fleet import load_library, solve_fleet, sortie_plan
 from core.fleet.homogeneous import best_homogeneous, format_table_ii, homogeneous_table
 from core.mission import load_mission
-from fleet_instances import assert_feasible
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -5,9 +5,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+from fleet_instances import random_instance
 
 from core.fleet import Candidate, check_schedule, solve_fleet, sortie_plan
-from fleet_instances import random_instance
 
 RTOL = 3e-9
 

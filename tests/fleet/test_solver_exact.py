@@ -3,11 +3,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fleet_instances import assert_feasible, random_instance, tails_at
 from scipy.optimize import Bounds, LinearConstraint, milp
 
 from core.fleet import solve_fleet
 from core.fleet.brute import brute_force
-from fleet_instances import assert_feasible, random_instance, tails_at
 
 # Stated precision: the solver certifies a relative gap of 1e-9; both it and the
 # brute force return the exact time of an actual fleet.

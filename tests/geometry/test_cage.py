@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 import torch
 import trimesh
+from geometry_fixtures import chain, remus_theta, remus_topology
 
 from core.errors import InputError
 from core.geometry.cage import (
@@ -15,7 +16,6 @@ from core.geometry.cage import (
     unit_cage_corners,
 )
 from core.geometry.segments import Resolution, canonical_segment_mesh
-from geometry_fixtures import chain, remus_theta, remus_topology
 
 
 def random_local(n: int, seed: int) -> np.ndarray:

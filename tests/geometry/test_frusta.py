@@ -4,14 +4,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from geometry_fixtures import chain, remus_theta
 
 from core.geometry.cage import build_template
 from core.geometry.segments import Resolution
 from core.geometry.vehicle import assemble
-from core.physics import ENGINEERING, HullRules
 from core.grammar import sample_design
 from core.grammar.params import parameter_layout
-from geometry_fixtures import chain, remus_theta
+from core.physics import ENGINEERING, HullRules
 
 FIELDS = ("mass", "cg", "volume", "cb", "inertia", "envelope_volume", "battery_energy_wh", "fit", "shell_mass")
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 import torch
+from geometry_fixtures import chain, remus_theta
 
 from core.errors import InputError
 from core.geometry.hull import (
@@ -22,7 +23,6 @@ from core.geometry.hull import (
 )
 from core.geometry.vehicle import assemble
 from core.physics import ENGINEERING, PAPER, HullRules
-from geometry_fixtures import chain, remus_theta
 
 FINITE = HullRules(buckling="finite_length", knockdown=1.0)
 P_1000 = 1027.0 * 9.80665 * 1000.0 * 1.5  # design pressure at 1000 m, by hand

@@ -118,9 +118,9 @@ def test_search_result_json_and_its_depth(tmp_path):
 def test_render_uses_the_mesh_the_design_was_measured_on(catalog):
     """A design record's metrics hold on its optimisation mesh; the picture (mass, volume in
     its title) is drawn on that mesh, so it shows the record's 200.0 kg, not the fine mesh's."""
+    from core.design.records import recorded_resolution
     from core.design.topology_problem import OPTIMISATION_MESH
     from core.geometry.segments import Resolution
-    from core.design.records import recorded_resolution
 
     rec = {"metrics": {"mesh_resolution": dict(vars(OPTIMISATION_MESH))}}
     assert recorded_resolution(rec) == OPTIMISATION_MESH

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import torch
 import trimesh
+from geometry_fixtures import chain, remus_theta, remus_topology
 
 from core.errors import InputError
 from core.geometry.cage import build_template
@@ -14,7 +15,6 @@ from core.geometry.hull import end_cap_thickness, wall_thickness
 from core.geometry.segments import Resolution
 from core.geometry.vehicle import assemble
 from core.grammar import sample_design
-from geometry_fixtures import chain, remus_theta, remus_topology
 
 
 def test_remus_like_dimensions_and_displacement(catalog):

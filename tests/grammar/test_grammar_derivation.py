@@ -8,7 +8,6 @@ from core.geometry.topology import HullTopology
 from core.grammar import Design, GrammarError, derive
 
 
-
 def test_fig2_propeller_driven_auv_in_seven_rules(fig2):
     assert len(fig2) == 7
     d = derive(fig2).finalize()

@@ -47,7 +47,7 @@ def test_heterogeneous_fleet_beats_the_best_homogeneous_fleet(run):
     assert run.fleet["mission_time_days"] < min(times)
 
 
-def _rate(d) -> float:  # noqa: ANN001
+def _rate(d) -> float:
     return d.candidate["sortie_rate_m2s"]
 
 

@@ -35,7 +35,7 @@ class _Tables(HTMLParser):
         self._table: str | None = None
         self._cell: list[str] | None = None
 
-    def handle_starttag(self, tag, attrs):  # noqa: ANN001
+    def handle_starttag(self, tag, attrs):
         a = dict(attrs)
         if tag == "table":
             self._table = a.get("id", "")
@@ -49,14 +49,14 @@ class _Tables(HTMLParser):
         elif tag == "img":
             self.images.append(a["src"])
 
-    def handle_endtag(self, tag):  # noqa: ANN001
+    def handle_endtag(self, tag):
         if tag == "table":
             self._table = None
         elif tag in ("td", "th") and self._cell is not None:
             self.tables[self._table][-1].append("".join(self._cell).strip())
             self._cell = None
 
-    def handle_data(self, data):  # noqa: ANN001
+    def handle_data(self, data):
         if self._cell is not None:
             self._cell.append(data)
 

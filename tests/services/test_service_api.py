@@ -11,7 +11,8 @@ from pathlib import Path
 import httpx
 import pytest
 from _service_missions import paper_mission, tiny_mission
-from _service_server import Server, error_body as _error
+from _service_server import Server
+from _service_server import error_body as _error
 
 pytestmark = pytest.mark.timeout(300)
 

@@ -18,8 +18,8 @@ from fastapi import FastAPI
 from sqlalchemy import func, select
 from starlette.testclient import TestClient
 
-from services.api import health
 from core.mission.spec import Mission as MissionSpec
+from services.api import health
 from services.controller import FAILING_AFTER_STEPS, Controller, plan_size, plan_tasks, spec_hash
 from services.db import repository as repo
 from services.db.engine import open_database
@@ -33,14 +33,14 @@ FLEET = {"mission_time_s": 1.0, "mission_time_days": 1.0 / 86_400, "counts": {},
          "schedule": [], "solution": {}, "candidates": [], "homogeneous": [], "excluded": []}
 
 
-def fake_fleet(spec, pairs):  # noqa: ANN001, ANN201 - the Controller's solver interface
+def fake_fleet(spec, pairs):
     return FLEET
 
 
 @pytest.fixture(scope="module")
 def tiny_task(ray_cluster):
     @ray_cluster.remote(num_cpus=1, max_retries=0, num_returns="streaming")
-    def tiny_search(spec, mass, depth, render=False, gate=None):  # noqa: ANN001, ANN202
+    def tiny_search(spec, mass, depth, render=False, gate=None):
         where = {"pid": os.getpid(), "node": "test"}
         while gate is not None and os.path.exists(gate):  # held until the test opens the gate
             time.sleep(0.01)
@@ -56,12 +56,12 @@ def tiny_task(ray_cluster):
             self.submitted: list[tuple[float, float]] = []
             self.gate = gate
 
-        def options(self, **kwargs):  # noqa: ANN003, ANN202
+        def options(self, **kwargs):
             inner = tiny_search.options(**{**kwargs, "max_retries": 0})
             submitted, gate = self.submitted, self.gate
 
             class _Bound:
-                def remote(self, spec, mass, depth, render):  # noqa: ANN001, ANN202
+                def remote(self, spec, mass, depth, render):
                     submitted.append((mass, depth))
                     return inner.remote(spec, mass, depth, render, gate)
 
@@ -70,7 +70,7 @@ def tiny_task(ray_cluster):
     return Recording
 
 
-def _controller(tmp_path, task, background: bool = False, **settings) -> Controller:  # noqa: ANN001
+def _controller(tmp_path, task, background: bool = False, **settings) -> Controller:
     settings = Settings(db_path=tmp_path / "c.db", render_images=False, **settings)
     db = open_database(settings.database_url)
     upgrade(db)
@@ -94,7 +94,7 @@ def _mission(controller: Controller, mission_id: int) -> MissionRow:
         return s.get(MissionRow, mission_id)
 
 
-def _count(controller: Controller, query) -> int:  # noqa: ANN001
+def _count(controller: Controller, query) -> int:
     with controller.db.read_session() as s:
         return int(s.scalar(query) or 0)
 
@@ -211,7 +211,7 @@ def test_a_fleet_that_cannot_be_stored_fails_its_mission_only(tmp_path, tiny_tas
     db = open_database(settings.database_url)
     upgrade(db)
 
-    def solver(spec, pairs):  # noqa: ANN001, ANN202 - a result the FleetRow table cannot hold for "bad"
+    def solver(spec, pairs):
         return {**FLEET, "no_such_column": 1} if spec.name == "bad" else FLEET
 
     controller = Controller(db, settings, task=task, solver=solver)
@@ -250,7 +250,7 @@ def test_cancelling_a_mission_cancels_its_waiting_designs_without_launching_them
 class _CancelWhilePlanning(Controller):
     """Cancels the mission from another thread while its plan is being computed."""
 
-    def _compute_plan(self, mission_id, spec):  # noqa: ANN001, ANN202
+    def _compute_plan(self, mission_id, spec):
         plan = super()._compute_plan(mission_id, spec)
         result: list[str] = []
         other = threading.Thread(target=lambda: result.append(self.cancel(mission_id)))
@@ -311,7 +311,7 @@ def test_failing_counts_consecutive_failed_steps(tmp_path, tiny_task):
     controller.db.dispose()
 
 
-def _wait(predicate, what: str, timeout_s: float = 60.0) -> None:  # noqa: ANN001
+def _wait(predicate, what: str, timeout_s: float = 60.0) -> None:
     deadline = time.monotonic() + timeout_s
     while not predicate():
         assert time.monotonic() < deadline, f"timed out waiting for {what}"

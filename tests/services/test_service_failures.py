@@ -21,7 +21,7 @@ def failing_task(ray_cluster):
     from workers.tasks import search_messages
 
     @ray_cluster.remote(num_cpus=1, max_retries=0, num_returns="streaming")
-    def design_search_failing_at(spec, mass, depth, render=True, fail=()):  # noqa: ANN001, ANN202
+    def design_search_failing_at(spec, mass, depth, render=True, fail=()):
         if (mass, depth) in fail or depth in fail:
             raise RuntimeError(f"injected failure at {mass:g} kg / {depth:g} m")
         yield from search_messages(spec, mass, depth, render=False)
@@ -29,15 +29,15 @@ def failing_task(ray_cluster):
     class Task:
         """The controller's task interface (.options(...).remote(...)) with a fault list."""
 
-        def __init__(self, fail):  # noqa: ANN001
+        def __init__(self, fail):
             self.fail = tuple(fail)
 
-        def options(self, **kwargs):  # noqa: ANN003, ANN202
+        def options(self, **kwargs):
             inner = design_search_failing_at.options(**{**kwargs, "max_retries": 0})
             fail = self.fail
 
             class _Bound:
-                def remote(self, spec, mass, depth, render):  # noqa: ANN001, ANN202
+                def remote(self, spec, mass, depth, render):
                     return inner.remote(spec, mass, depth, render, fail)
 
             return _Bound()

@@ -8,11 +8,11 @@ import sqlite3
 import subprocess
 import sys
 
-import httpx
 import pytest
 import yaml
 from _service_missions import ROOT, tiny_mission
-from _service_server import Server, error_body as _error
+from _service_server import Server
+from _service_server import error_body as _error
 from sqlalchemy import text
 
 from services.db.engine import open_database

@@ -12,8 +12,8 @@ from core.physics import ENGINEERING
 from core.physics import PAPER as PAPER_PHYSICS
 from core.sim import _native, reference
 from core.sim.body import RigidBody
-from core.sim.resistance import appendage_wrench, hull_resistance_wrench
 from core.sim.curves import DragCurves
+from core.sim.resistance import appendage_wrench, hull_resistance_wrench
 from core.sim.simulate import simulate
 
 NO_HYDRO = DragCurves(cd=(0.0, 0.0, 0.0, 0.0), cl=(0.0, 0.0, 0.0, 0.0))

@@ -13,8 +13,15 @@ import torch
 
 from core.errors import InputError
 from core.physics import ENGINEERING, PAPER, PowerModel
-from core.sim.thruster import (POWER_MODELS, THRUST_SMOOTHING_N, check_power_model, disk_area,
-                               thrust_speed_power, thruster_power, thruster_power_model)
+from core.sim.thruster import (
+    POWER_MODELS,
+    THRUST_SMOOTHING_N,
+    check_power_model,
+    disk_area,
+    thrust_speed_power,
+    thruster_power,
+    thruster_power_model,
+)
 
 F64 = torch.float64
 

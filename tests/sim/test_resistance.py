@@ -17,8 +17,16 @@ from core.errors import InputError
 from core.physics import ENGINEERING, PAPER, SEAWATER_KINEMATIC_VISCOSITY, Hydro
 from core.sim import _native, reference
 from core.sim.hydro import hydro_wrench
-from core.sim.resistance import (appendage_wrench, hull_resistance_wrench, hull_surge_wrench, resistance_at_speed,
-                                 resistance_coefficients, resistance_params, resistance_terms, unit_surge_terms)
+from core.sim.resistance import (
+    appendage_wrench,
+    hull_resistance_wrench,
+    hull_surge_wrench,
+    resistance_at_speed,
+    resistance_coefficients,
+    resistance_params,
+    resistance_terms,
+    unit_surge_terms,
+)
 from tests.sim.conftest import random_mesh, random_nu
 
 RHO = 1027.0

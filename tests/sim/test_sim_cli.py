@@ -9,9 +9,9 @@ import pytest
 
 from core.design.records import recorded_hull_rules
 from core.geometry.vehicle import assemble
-from core.sim import _native
 from core.physics import ENGINEERING
 from core.physics import PAPER as PAPER_PHYSICS
+from core.sim import _native
 from core.sim.resistance import appendage_wrench, hull_resistance_wrench
 from services.cli.cmd_render import load_design_file
 from services.cli.main import main

@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 
 from core.errors import InputError
-from core.sim import _native
-from core.sim.body import RigidBody
 from core.physics import physics_preset
+from core.sim import _native
 from core.sim.curves import PAPER, DragCurves
 from core.sim.hydro import hydro_wrench
 from core.sim.simulate import simulate

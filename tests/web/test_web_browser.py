@@ -59,7 +59,7 @@ def browser():
         b.close()
 
 
-def _images_loaded(page) -> dict[str, int]:  # noqa: ANN001
+def _images_loaded(page) -> dict[str, int]:
     page.wait_for_load_state("networkidle")
     return page.evaluate("Object.fromEntries([...document.images].map(i => [i.id || i.src, i.naturalWidth]))")
 
