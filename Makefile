@@ -1,4 +1,4 @@
-# Two entry points (see README): `make run` and `make test`.
+# Two entry points (see README): `make run` and `make test` (the linter, then the tests).
 # Both create ./.venv unless a virtual environment is active, install exactly the
 # versions in requirements/dev.lock, then the project itself (editable, with its
 # C++ extension, built against the locked build tools); both are safe to repeat.
@@ -29,6 +29,7 @@ run: install
 	$(VENV)/bin/auvfleet run $(MISSION)
 
 test: install
+	$(PY) -m ruff check .
 	$(PY) -m pytest $(PYTEST_ARGS)
 
 bench: install
