@@ -146,9 +146,11 @@ def summary(name: str, runs: list[Run], args: argparse.Namespace) -> None:
     print(f"[{name}] split of the total {tot:.2f} s: {split}")
     if name == "torch":
         cpp = sum(r.cpp for r in runs)
-        print(f"[{name}] of which inside eval: C++ hydro {100 * cpp / tot:.1f} %, torch {100 * (parts['eval'] - cpp) / tot:.1f} % "
+        print(f"[{name}] of which inside eval: C++ hydro {100 * cpp / tot:.1f} %, "
+              f"torch {100 * (parts['eval'] - cpp) / tot:.1f} % "
               f"({sum(r.hydro_calls for r in runs)} hydro_wrench calls)")
-    print(f"[{name}] median SLSQP iterations (gradient evaluations): {statistics.median(r.res.iterations for r in runs):.0f}, "
+    print(f"[{name}] median SLSQP iterations (gradient evaluations): "
+          f"{statistics.median(r.res.iterations for r in runs):.0f}, "
           f"feasible {sum(r.res.feasible for r in runs)}/{len(runs)}")
 
 

@@ -291,7 +291,8 @@ def main() -> None:
     print("\n3. NLopt itself: real NLopt with the bare callbacks and the look-up problem, less the bare replay")
     t_nl = median_time(lambda: bare(prob, evaluate), args.runs)
     print(f"SLSQP + its Python binding: {1e3 * (t_nl - t_rb):.3f} ms per run, {1e6 * (t_nl - t_rb) / n_rb:.1f} us "
-          f"per callback, {1e6 * (t_nl - t_rb) / grad_points:.1f} us per SLSQP iteration ({grad_points} points with gradients)")
+          f"per callback, {1e6 * (t_nl - t_rb) / grad_points:.1f} us per SLSQP iteration "
+          f"({grad_points} points with gradients)")
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@ Designs: the grammar sampler's for fixed seeds, by default ~400-460-triangle des
 starting θ (initial_theta), nudged by a different 1e-6 step on every call, so no cache
 in either path can answer a repeated call. Both paths in the same process, one thread
 (torch.set_num_threads(1), OMP_NUM_THREADS=1, pinned to one core), taking turns call by
-call so that both see the same load; each time is the median of repeated runs. Also printed: the one-off set-up of TopologyProblem (per
+call so that both see the same load; each time is the median of repeated runs. \
+Also printed: the one-off set-up of TopologyProblem (per
 topology) and how far the two paths' numbers at the same point are apart: the largest
 |Δ| of the values (scaled as NLopt sees them, O(1)) and of the Jacobian entries relative
 to the largest entry of their row. Issue 12's target: ≤ 0.3 ms per evaluation with Jacobians.
@@ -38,7 +39,8 @@ PATHS = ("native", "torch")
 POINTS = 16  # distinct points cycled through
 
 
-def median_times(fns: dict[str, Callable[[int], object]], min_runs: int = 9, min_seconds: float = 0.5) -> dict[str, float]:
+def median_times(fns: dict[str, Callable[[int], object]], min_runs: int = 9,
+                 min_seconds: float = 0.5) -> dict[str, float]:
     """Median time of each fn(k), k = 0, 1, ...; the fns take turns (alternating which goes first)
     so that both see the same machine load."""
     for fn in fns.values():

@@ -40,7 +40,7 @@ def main() -> None:
     nu = np.array([1.5, 0.2, -0.1, 0.05, 0.1, -0.08])
     curves = PAPER.as_array()
     print(f"{'faces':>6} {'C++ (ms)':>10} {'torch (ms)':>11} {'ratio':>7}   torch method")
-    for target, (n_along, n_around) in MESHES.items():
+    for _target, (n_along, n_around) in MESHES.items():
         hull = myring_hull(n_along=n_along, n_around=n_around)
         x, f, cg = hull.vertices, hull.faces, hull.cg
 

@@ -298,7 +298,8 @@ class Controller:
         with self._lock:
             with self.db.write_session.begin() as s:
                 if idempotency_key is not None:
-                    existing = s.scalars(select(MissionRow).where(MissionRow.idempotency_key == idempotency_key)).first()
+                    same_key = MissionRow.idempotency_key == idempotency_key
+                    existing = s.scalars(select(MissionRow).where(same_key)).first()
                     if existing is not None:
                         if existing.spec_hash != digest:
                             raise ConflictError(
@@ -453,10 +454,13 @@ class Controller:
                         return  # cancelled while it was being planned: it stays cancelled
                     refine = plan.refine or [None] * len(plan.cells)
                     keys = sorted({key for _, _, key in plan.cells} | {r[1] for r in refine if r is not None})
-                    designs = {d.cache_key: d for d in s.scalars(select(DesignRow).where(DesignRow.cache_key.in_(keys)))}
+                    found = s.scalars(select(DesignRow).where(DesignRow.cache_key.in_(keys)))
+                    designs = {d.cache_key: d for d in found}
 
+                    # called only within this attempt: its session and design rows are bound here
                     def row(key: str, p: PlannedTask, inputs: dict[str, Any], stage: str, budget: int,
-                            base: DesignRow | None = None) -> DesignRow:
+                            base: DesignRow | None = None, *, s: Session = s,
+                            designs: dict[str, DesignRow] = designs) -> DesignRow:
                         d = designs.get(key)
                         if d is None:
                             d = designs[key] = DesignRow(

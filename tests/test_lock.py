@@ -58,7 +58,8 @@ def test_the_locks_cover_and_satisfy_pyproject(pyproject, lock, extras):
     for req in wanted:
         name = canonicalize_name(req.name)
         assert name in pins, f"{req} is not in requirements/{lock}"
-        assert req.specifier.contains(pins[name], prereleases=True), f"{lock} pins {name}=={pins[name]}, pyproject wants {req}"
+        assert req.specifier.contains(pins[name], prereleases=True), (
+            f"{lock} pins {name}=={pins[name]}, pyproject wants {req}")
 
 
 def test_the_setup_commands_install_from_the_locks():

@@ -113,7 +113,8 @@ def optimize_topology(
         vals = np.r_[np.abs(ev.eq) - prob.eq_tol, ev.ineq - prob.ineq_tol]
         names = eq_names + in_names
         worst = int(np.argmax(vals))
-        reason = f"infeasible after SLSQP ({res.nlopt_message}): worst constraint {names[worst]} misses by {vals[worst]:.3g}"
+        reason = (f"infeasible after SLSQP ({res.nlopt_message}): "
+                  f"worst constraint {names[worst]} misses by {vals[worst]:.3g}")
     if not feasible and reason is None:
         reason = "the model is not finite at the final point"
     return ContinuousResult(

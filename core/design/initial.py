@@ -87,7 +87,7 @@ def initial_theta(problem: TopologyProblem, power: str = "actuator_disk") -> dic
 def _operating_point(problem: TopologyProblem, th: dict[str, float],
                      power: str = "actuator_disk") -> dict[str, float]:
     """Vertical thrust for the net weight; speeds and axial thrusts from a 1-D estimate."""
-    task, c = problem.task, problem.task.constants
+    c = problem.task.constants
     cat = problem.catalog
     topo = problem.topology
     extras = [t for t in topo.thrusters if not t.main]

@@ -75,4 +75,5 @@ def local_search(task: DesignTask, best: DesignRecord | None, rounds: int, *, in
 
 def _better(a: Any, b: Any) -> bool:
     """SLSQP run a beats b: feasible first, then the objective (eq. 14, minimised)."""
-    return a.feasible and a.objective is not None and (not b.feasible or b.objective is None or a.objective < b.objective)
+    return (a.feasible and a.objective is not None
+            and (not b.feasible or b.objective is None or a.objective < b.objective))

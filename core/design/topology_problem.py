@@ -287,7 +287,8 @@ class TopologyProblem:
         self._theta_of(x)
         R, n = 1 + self.n_eq + self.n_ineq, x.size
         xb = torch.tensor(x, dtype=DTYPE).expand(R, n).clone().requires_grad_(True)
-        v, _, vt, vs, th_t, th_s, res_t, res_s = self._model(torch.from_numpy(self.lower) + xb * torch.from_numpy(self.span))
+        theta = torch.from_numpy(self.lower) + xb * torch.from_numpy(self.span)
+        v, _, vt, vs, th_t, th_s, res_t, res_s = self._model(theta)
         T = th_t.shape[-1]
         u = torch.cat([v.battery_energy_wh[:, None], vt[:, None], vs[:, None], th_t, th_s, v.thruster_dir[..., 0]], -1)
         # two copies of the mission inputs: copy 0 differentiates the objective, copy 1 t_survey

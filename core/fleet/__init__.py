@@ -7,7 +7,8 @@ from core.fleet.schedule import VehicleSchedule, check_schedule
 from core.fleet.solve import FleetEntry, FleetSolution, solve_fleet
 
 __all__ = [
-    "Candidate", "Excluded", "HomogeneousRow", "best_homogeneous", "format_table_ii", "homogeneous_table", "FleetEntry", "FleetProblem", "FleetSolution", "SortiePlan",
+    "Candidate", "Excluded", "HomogeneousRow", "best_homogeneous", "format_table_ii", "homogeneous_table",
+    "FleetEntry", "FleetProblem", "FleetSolution", "SortiePlan",
     "VehicleSchedule", "build_problem", "check_schedule", "load_library", "max_area",
     "parse_library", "solve_fleet", "sortie_plan", "time_for_area",
 ]

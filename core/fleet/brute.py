@@ -91,7 +91,7 @@ def brute_force(
     for c0 in range(0, len(vectors), _CHUNK):
         x = vectors[c0:c0 + _CHUNK].astype(float)
 
-        def tails(idx: np.ndarray) -> np.ndarray:
+        def tails(idx: np.ndarray, x: np.ndarray = x) -> np.ndarray:
             return (x * a_grid[idx]) @ reach  # [V, K]
 
         ok_end = np.all(tails(np.full(len(x), len(grid) - 1)) >= need, axis=1)

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Union
 
 import numpy as np
 import torch
@@ -28,7 +27,7 @@ from core.geometry.frusta import Stations, hull_stations
 from core.geometry.segments import Resolution, band_faces, disc_faces, profile, ring_points, ring_stations
 from core.geometry.topology import HullTopology
 
-Scalar = Union[float, torch.Tensor]
+Scalar = float | torch.Tensor
 Theta = Mapping[str, Scalar]
 DTYPE = torch.float64
 

@@ -45,7 +45,6 @@ Nose and tail are free-flooding fairings and are not pressure hull.
 from __future__ import annotations
 
 import math
-from typing import Union
 
 import numpy as np
 import torch
@@ -58,7 +57,7 @@ from core.physics import HullRules
 SAFETY_FACTOR = 1.5
 LEGACY_RULES = HullRules()  # long_tube, knockdown 1, flat caps: today's behaviour
 
-Scalar = Union[float, np.ndarray, torch.Tensor]
+Scalar = float | np.ndarray | torch.Tensor
 
 
 def _t(x: Scalar) -> torch.Tensor:

@@ -1,4 +1,5 @@
-"""Mass properties: moments of meshes, shells and simple solids; added mass (docs/model.md §Geometry and mass properties).
+"""Mass properties: moments of meshes, shells and simple solids; added mass \
+(docs/model.md §Geometry and mass properties).
 
 Every distribution is reduced to its zeroth, first and second moments about the
 design origin (m, ∫x dm, ∫x xᵀ dm); moments add, so the vehicle is the sum of
@@ -25,7 +26,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Union
 
 import numpy as np
 import torch
@@ -34,7 +34,7 @@ from core.constants import SEAWATER_DENSITY
 from core.errors import InputError
 
 DTYPE = torch.float64
-ArrayLike = Union[np.ndarray, torch.Tensor, float]
+ArrayLike = np.ndarray | torch.Tensor | float
 
 
 def _t(x: ArrayLike) -> torch.Tensor:

@@ -1,4 +1,5 @@
-"""A design's rigid-body record: hull mesh, mass properties, thrusters, fit (docs/model.md §Geometry and mass properties).
+"""A design's rigid-body record: hull mesh, mass properties, thrusters, fit \
+(docs/model.md §Geometry and mass properties).
 
 `assemble(topology, θ, depth_m=..., catalog=...)` turns a topology and θ into a
 `Vehicle`. Model, first order:
@@ -113,7 +114,8 @@ class Vehicle:
     length: torch.Tensor
     max_diameter: torch.Tensor
     diameter_smooth: torch.Tensor  # max_diameter, smoothed (core/geometry/smooth.py)
-    envelope_volume: torch.Tensor | None  # volume inside the outer mesh (includes flooded fairings; None with full=False)
+    # volume inside the outer mesh (includes flooded fairings; None with full=False)
+    envelope_volume: torch.Tensor | None
     wall_thickness: torch.Tensor  # [H] per hull segment (m)
     part_masses: dict[str, torch.Tensor]
     placements: tuple[Placement, ...]

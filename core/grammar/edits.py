@@ -362,8 +362,8 @@ def _single_edits(layout: Layout, models: tuple[str, ...]) -> list[tuple[str, La
         it = segs[k].items[j]
         out += [("swap_thruster_model", _with_segment(layout, k, segs[k].items[:j] + (replace(it, model=m),)
                                                       + segs[k].items[j + 1:])) for m in models if m != it.model]
-        out.append(("toggle_mirror", _with_segment(layout, k, segs[k].items[:j] + (replace(it, mirrored=not it.mirrored),)
-                                                   + segs[k].items[j + 1:])))
+        toggled = replace(it, mirrored=not it.mirrored)
+        out.append(("toggle_mirror", _with_segment(layout, k, segs[k].items[:j] + (toggled,) + segs[k].items[j + 1:])))
     return out
 
 

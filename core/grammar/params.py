@@ -121,7 +121,8 @@ def validate_theta(
     names = {p.name for p in layout}
     for name in theta:
         if name not in names:
-            raise InputError(str(name), f"unknown parameter for this topology; expected: {', '.join(p.name for p in layout)}")
+            raise InputError(str(name), "unknown parameter for this topology; "
+                             f"expected: {', '.join(p.name for p in layout)}")
     out: dict[str, float] = {}
     for p in layout:
         if p.name not in theta:

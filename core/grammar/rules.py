@@ -227,7 +227,8 @@ def _build(doc: _GrammarDoc, path: str, text: str, catalog: Catalog) -> Grammar:
                     raise fail(rd.name, f"{n.symbol} takes no model")
                 entries = getattr(catalog, table)
                 if n.model not in entries:
-                    raise fail(rd.name, f"model {n.model!r} of {n.symbol} is not in the catalog's {table} {sorted(entries)}")
+                    raise fail(rd.name, f"model {n.model!r} of {n.symbol} "
+                                        f"is not in the catalog's {table} {sorted(entries)}")
             if n.symbol in MODEL_TABLE and n.model is None:
                 raise fail(rd.name, f"{n.symbol} needs a model")
             templates.append(NodeTemplate(n.key, n.symbol, n.model, tuple(sorted(n.attrs.items()))))

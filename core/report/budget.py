@@ -317,7 +317,8 @@ def budget_check(run: RunData, *, factor: float = DEFAULT_FACTOR, cells: int = D
     topologies = int(round(factor * base))
     used_seed = mission.search.seed if seed is None else seed
     sample = sample_cells(run, cells)
-    jobs = {i: (run.mission, c.mass_limit_kg, c.depth_m, topologies, base, used_seed) for i, (c, _) in enumerate(sample)}
+    jobs = {i: (run.mission, c.mass_limit_kg, c.depth_m, topologies, base, used_seed)
+            for i, (c, _) in enumerate(sample)}
     results: dict[int, dict[str, Any]] = {}
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures = {pool.submit(_search_cell, job): i for i, job in jobs.items()}

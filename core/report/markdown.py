@@ -39,7 +39,8 @@ def results_markdown(run: RunData, image_prefix: str = "", command: str | None =
     ]
     for e in fleet.get("fleet", []):
         d = by_id.get(e["design_id"])
-        out.append(f"| {design_name(run, e['design_id'])} | {_f(d.mass_limit_kg, 0) if d else '—'} | {_f(d.depth_m, 0) if d else '—'} | "
+        out.append(f"| {design_name(run, e['design_id'])} | "
+                   f"{_f(d.mass_limit_kg, 0) if d else '—'} | {_f(d.depth_m, 0) if d else '—'} | "
                    f"{e['count']} | {e['sorties_per_vehicle']} | {_f(e['working_time_days'])} |")
     out += ["", "## The design library (Fig. 3)", "", f"![design grid]({image_prefix}fig3_grid.png)", "",
             "| mass limit (kg) | depth (m) | mass (kg) | rate per sortie cycle (m²/s) | rate surveying (m²/s) | "
@@ -51,7 +52,8 @@ def results_markdown(run: RunData, image_prefix: str = "", command: str | None =
             continue
         hull = ((d.design or {}).get("metrics") or {}).get("shell_mass_kg")
         out.append(f"| {d.mass_limit_kg:g} | {d.depth_m:g} | {_f(c['mass_kg'])} | {_f(c.get('sortie_rate_m2s'), 2)} | "
-                   f"{_f(c['survey_rate_m2s'], 1)} | {_f(c['t_survey_s'] / 3600)} | {_f(c.get('battery_wh', 0) / 1000)} | "
+                   f"{_f(c['survey_rate_m2s'], 1)} | {_f(c['t_survey_s'] / 3600)} | "
+                   f"{_f(c.get('battery_wh', 0) / 1000)} | "
                    f"{_f(hull)} | {d.explanation or ''} |")
     out += ["", "## Homogeneous baseline (Table II)", "", f"![Table II]({image_prefix}table2.png)", "",
             "| N | mass per vehicle (kg) | mission time (days) | paper (days) |", "|---|---|---|---|"]
@@ -78,7 +80,9 @@ def budget_markdown(check: dict) -> list[str]:
            f"| mass limit (kg) | depth (m) | kind | why | sortie 1× (m²/s) | 1× re-run | sortie {k} (m²/s) | change |",
            "|---|---|---|---|---|---|---|---|"]
     for c in check["cells"]:
-        out.append(f"| {c['mass_limit_kg']:.4g} | {c['depth_m']:g} | {c.get('kind', '+'.join(c['kinds']))} | {', '.join(c['why'])} | "
-                   f"{_f(c['sortie_1x'], 2)} | {_f(c['sortie_1x_rerun'], 2)} | {_f(c['sortie_more'], 2)} | {c['change']} |")
+        out.append(f"| {c['mass_limit_kg']:.4g} | {c['depth_m']:g} | "
+                   f"{c.get('kind', '+'.join(c['kinds']))} | {', '.join(c['why'])} | "
+                   f"{_f(c['sortie_1x'], 2)} | {_f(c['sortie_1x_rerun'], 2)} | "
+                   f"{_f(c['sortie_more'], 2)} | {c['change']} |")
     w = check["worst"]
     return out + ["", f"Worst cell: {w['name']}, {w['change']}. {check['fleet']['text']}", "", check["verdict"]]

@@ -90,7 +90,8 @@ def draw_side(ax, vehicle: Vehicle, *, legend: bool = True, labels: bool = True)
             u = np.array([d[0], -d[2]])
             n = np.array([-u[1], u[0]])
             p0 = np.array([c[0], -c[2]])
-            corners = [p0 - 0.5 * L * u - rad * n, p0 + 0.5 * L * u - rad * n, p0 + 0.5 * L * u + rad * n, p0 - 0.5 * L * u + rad * n]
+            corners = [p0 - 0.5 * L * u - rad * n, p0 + 0.5 * L * u - rad * n,
+                       p0 + 0.5 * L * u + rad * n, p0 - 0.5 * L * u + rad * n]
             ax.add_patch(Polygon(corners, closed=True, facecolor=COLOURS["thruster"], edgecolor="#333333",
                                  linewidth=0.6, alpha=0.9))
             ax.annotate("", xy=p0 + 0.9 * L * u, xytext=p0, arrowprops=dict(arrowstyle="->", color="#801010"))

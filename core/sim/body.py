@@ -116,7 +116,8 @@ class RigidBody:
             raise InputError("thruster_dir", "rows must be unit vectors")
         if not np.allclose(self.inertia, self.inertia.T, rtol=0, atol=1e-9 * np.abs(self.inertia).max()):
             raise InputError("inertia", "must be symmetric")
-        if not np.allclose(self.added_mass, self.added_mass.T, rtol=0, atol=1e-9 * max(np.abs(self.added_mass).max(), 1e-300)):
+        if not np.allclose(self.added_mass, self.added_mass.T, rtol=0,
+                           atol=1e-9 * max(np.abs(self.added_mass).max(), 1e-300)):
             raise InputError("added_mass", "must be symmetric")
         try:
             np.linalg.cholesky(self.mass_matrix())

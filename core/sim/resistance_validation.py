@@ -148,7 +148,8 @@ def tables() -> str:
                           (BLUEFIN21, (BLUEFIN21.speed_ms, BLUEFIN21.endurance_h))):
         f = vehicle_drag(v, u)
         t = endurance_h(v, u, f)
-        out.append(f"| {v.name} | {u / KNOT:.0f} kn | {f:.2f} | {t:.1f} | {t_pub:.0f} | {100 * (t / t_pub - 1):+.0f} % |")
+        out.append(f"| {v.name} | {u / KNOT:.0f} kn | {f:.2f} | {t:.1f} | "
+                   f"{t_pub:.0f} | {100 * (t / t_pub - 1):+.0f} % |")
     out += ["", "| check | value |", "|---|---|"]
     for eta in (0.35, 0.40, 0.50):
         h, d = remus100_two_speed_fit(eta)

@@ -27,10 +27,11 @@ def _range(description: str):
 _by_id = {"design_id": "$response.body#/items/0/id"}
 
 
-@router.get("", operation_id="list_designs", response_model=DesignPage, responses={200: {"description": "a page of designs", "links": {
-                "GetDesign": {"operationId": "get_design", "parameters": _by_id},
-                "GetMesh": {"operationId": "get_mesh", "parameters": _by_id},
-                "GetImage": {"operationId": "get_image", "parameters": _by_id}}},
+@router.get("", operation_id="list_designs", response_model=DesignPage, responses={
+                200: {"description": "a page of designs", "links": {
+                    "GetDesign": {"operationId": "get_design", "parameters": _by_id},
+                    "GetMesh": {"operationId": "get_mesh", "parameters": _by_id},
+                    "GetImage": {"operationId": "get_image", "parameters": _by_id}}},
                 422: {"model": ErrorOut}},
             summary="Query the library by mass limit, depth rating and survey rate")
 def list_designs(

@@ -147,7 +147,8 @@ def mission_detail(session: Session, m: MissionRow, parallelism: int = 1) -> dic
                 "designs_done": sum(p["status"] in FINISHED for p in unique.values()),
                 "topologies_done": done,
                 "topologies_budget": total,
-                "eta_s": (remaining_s / max(parallelism, 1)) if (active and remaining_s is not None) else (None if active else 0.0),
+                "eta_s": (remaining_s / max(parallelism, 1)) if (active and remaining_s is not None)
+                else (None if active else 0.0),
                 "designs": progress,
             },
         }
@@ -160,7 +161,8 @@ def artifact_flags(session: Session, design_ids: list[int]) -> dict[int, tuple[b
     if not design_ids:
         return {}
     rows = session.execute(
-        select(DesignRow.id, DesignRow.mesh_stl.is_not(None), DesignRow.image_png.is_not(None)).where(DesignRow.id.in_(design_ids))
+        select(DesignRow.id, DesignRow.mesh_stl.is_not(None), DesignRow.image_png.is_not(None))
+        .where(DesignRow.id.in_(design_ids))
     ).all()
     return {i: (bool(m), bool(p)) for i, m, p in rows}
 

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from pydantic import ValidationError
 
 from core.catalog import DEFAULT_CATALOG_PATH, CatalogError, load_catalog
 from core.errors import InputError
@@ -53,7 +54,7 @@ def test_every_entry_documents_its_source():
 
 def test_catalog_is_frozen():
     c = load_catalog()
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         c.thrusters["t200"].mass_kg = 1.0  # type: ignore[misc]
 
 

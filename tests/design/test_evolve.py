@@ -171,7 +171,8 @@ def test_the_mission_selects_the_strategy(mission):
     by_mission = list(search(random, 500, 600, **SMALL))
     by_argument = list(search(mission, 500, 600, strategy="random", **SMALL))
     assert _trace(by_mission) == _trace(by_argument)
-    assert _trace(list(search(mission, 500, 600, **SMALL))) == _trace(list(search(mission, 500, 600, strategy="evolve", **SMALL)))
+    by_default = list(search(mission, 500, 600, **SMALL))
+    assert _trace(by_default) == _trace(list(search(mission, 500, 600, strategy="evolve", **SMALL)))
     with pytest.raises(InputError, match="search.strategy"):
         search(mission, 500, 600, strategy="greedy")
 

@@ -59,7 +59,8 @@ def test_t_survey_agrees_with_the_energy_model_from_scratch(optimised, mission):
         return abs(t) * u / eta
 
     vt, vs = th["op.v_transit"], th["op.v_survey"]
-    drag1 = -float(reference.hydro_wrench(v.vertices, v.faces, torch.tensor([1.0, 0, 0, 0, 0, 0], dtype=torch.float64), v.cg, rho, task.curves)[0])
+    surge = torch.tensor([1.0, 0, 0, 0, 0, 0], dtype=torch.float64)
+    drag1 = -float(reference.hydro_wrench(v.vertices, v.faces, surge, v.cg, rho, task.curves)[0])
     (main,) = prob.rows  # main thruster only
     tt, ts = th[f"{main}.thrust_transit"], th[f"{main}.thrust_survey"]
     # in trim the thrust is the drag D(v) = v² D(1 m/s), to the trim tolerance (1e-6 W)

@@ -54,7 +54,7 @@ def tails_at(cands, counts: dict[str, int], bins, tc: float, t: float) -> tuple[
     for cid, k in counts.items():
         c = by_id[cid]
         a = sortie_plan(t, c.survey_rate_m2s, c.t_survey_s, c.t_transit_s, tc).area_m2
-        for j, b in enumerate(bins):
+        for j, _b in enumerate(bins):
             if c.depth_m + 1e-6 >= bins[j].hi_m:
                 have[j] += k * a
     return demand, have

@@ -98,7 +98,8 @@ def test_simple_solids_match_their_formulas():
 def lamb_by_quadrature(a: float, b: float) -> tuple[float, float, float]:
     """α0, β0 from their defining integrals (Lamb §373), then k1, k2, k'."""
     alpha0 = a * b * b * quad(lambda l: 1 / ((a * a + l) ** 1.5 * (b * b + l)), 0, np.inf, epsabs=0, epsrel=1e-12)[0]
-    beta0 = a * b * b * quad(lambda l: 1 / ((a * a + l) ** 0.5 * (b * b + l) ** 2), 0, np.inf, epsabs=0, epsrel=1e-12)[0]
+    beta0 = a * b * b * quad(lambda l: 1 / ((a * a + l) ** 0.5 * (b * b + l) ** 2), 0, np.inf,
+                             epsabs=0, epsrel=1e-12)[0]
     e2 = 1 - (b / a) ** 2
     k1 = alpha0 / (2 - alpha0)
     k2 = beta0 / (2 - beta0)

@@ -170,7 +170,8 @@ def test_gradcheck_mass_cg_volume_cb(catalog):
                 "bat5.pos": 0.3, "thr7.pos": 0.4, "thr7.angle": 0.9, "thr8.pos": 0.6, "thr8.angle": -0.4})
     names = sorted(th0)
     x = torch.tensor([th0[k] for k in names], dtype=torch.float64, requires_grad=True)
-    assert torch.autograd.gradcheck(_vector_fn(topo, th0, names, catalog, template), (x,), eps=1e-6, atol=1e-6, rtol=1e-5)
+    fn = _vector_fn(topo, th0, names, catalog, template)
+    assert torch.autograd.gradcheck(fn, (x,), eps=1e-6, atol=1e-6, rtol=1e-5)
 
 
 def test_sampled_topologies_assemble_watertight(catalog):
@@ -182,7 +183,8 @@ def test_sampled_topologies_assemble_watertight(catalog):
         mesh = trimesh.Trimesh(v.vertices.numpy(), v.faces, process=False)
         assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0, seed
         assert abs(mesh.volume - float(v.envelope_volume)) < 1e-12
-        values = torch.cat([v.mass[None], v.cg, v.volume[None], v.cb, v.inertia.flatten(), v.added_mass.flatten(), v.fit])
+        values = torch.cat([v.mass[None], v.cg, v.volume[None], v.cb,
+                            v.inertia.flatten(), v.added_mass.flatten(), v.fit])
         assert bool(torch.isfinite(values).all()), seed
         assert len(v.thruster_param) == sum(2 if t.mirrored else 1 for t in d.topology().thrusters)
     assert len(hashes) >= 15

@@ -1,6 +1,8 @@
 """Derivations: Fig. 2 in 7 steps, immutability, and errors naming the rule and the node."""
 from __future__ import annotations
 
+from dataclasses import FrozenInstanceError
+
 import pytest
 
 from core.errors import InputError
@@ -46,7 +48,7 @@ def test_apply_returns_a_new_design(fig2):
     before = d0.to_json()
     d1 = d0.apply("add_battery", 6)
     assert d0.to_json() == before and d1 != d0
-    with pytest.raises(Exception):
+    with pytest.raises(FrozenInstanceError):
         d0.graph = d1.graph  # type: ignore[misc]
 
 

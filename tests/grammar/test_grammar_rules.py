@@ -76,7 +76,7 @@ def test_the_max_limit_blocks_rules_from_the_applicable_list():
         body = max(n.id for n in d.graph.nodes if n.symbol == "BODY")
     assert ("grow_hull", body) not in d.applicable()
     assert ("end_body", body) in d.applicable()
-    with pytest.raises(GrammarError, match=r"grow_hull.*node %d.*at most %d" % (body, g.limit("hull").max)):
+    with pytest.raises(GrammarError, match=rf"grow_hull.*node {body}.*at most {g.limit('hull').max}"):
         d.apply("grow_hull", body)
 
 

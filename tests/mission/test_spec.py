@@ -191,7 +191,8 @@ def test_every_field_has_a_stated_range(data, field, value, match):
     ("homogeneous_counts", [1, 2.0], r"homogeneous_counts.1: must be an integer, got 2.0"),
     ("homogeneous_counts", [True], r"homogeneous_counts.0: must be an integer, got a boolean"),
     ("search", {"topologies": "40", "seed": 0, "slsqp_max_iter": 10}, "search.topologies: must be an integer"),
-    ("search", {"topologies": 4, "seed": False, "slsqp_max_iter": 10}, "search.seed: must be an integer, got a boolean"),
+    ("search", {"topologies": 4, "seed": False, "slsqp_max_iter": 10},
+     "search.seed: must be an integer, got a boolean"),
 ])
 def test_numbers_are_strict(data, field, value, match):
     data[field] = value

@@ -54,7 +54,8 @@ def test_grid_cells_are_distinct_cells_with_a_design_library_and_homogeneous_ali
     cells = grid_cells(_paper_like_grid())
     keys = [c.key for c in cells]
     assert len(keys) == len(set(keys))
-    # 24 library cells (one failed) + 16 Table II cells, 4 of which (500, 1000, 2000, 200 kg at 1000 m) are library cells
+    # 24 library cells (one failed) + 16 Table II cells, 4 of which (500, 1000, 2000, 200 kg at 1000 m)
+    # are library cells
     assert len(cells) == 23 + 16 - 4
     assert cell_key(300, 600) not in keys
     shared = next(c for c in cells if c.key == cell_key(500, 1000))

@@ -178,7 +178,8 @@ def test_dispatch_and_stream_threads_stay_bounded_on_a_100_cell_mission(tmp_path
     def sample() -> None:
         py, ost = _threads()
         with controller.db.read_session() as s:
-            statuses = dict(s.execute(select(DesignRow.status, func.count(DesignRow.id)).group_by(DesignRow.status)).all())
+            by_status = select(DesignRow.status, func.count(DesignRow.id)).group_by(DesignRow.status)
+            statuses = dict(s.execute(by_status).all())
             detail = repo.mission_detail(s, s.get(MissionRow, big_id), controller.parallelism)
         samples.append({"py": py, "os": ost, "streams": len(controller._streams),
                         "running": statuses.get("running", 0), "pending": statuses.get("pending", 0),
@@ -283,7 +284,8 @@ def test_two_missions_planned_in_one_step_share_the_design_rows(tmp_path, tiny_t
     b, _ = controller.submit(tiny_mission("b", homogeneous_counts=[], fleet_mass_kg=5000))
     controller.step()
     with controller.db.read_session() as s:
-        tasks = s.execute(select(DesignTaskRow.mission_id, DesignTaskRow.design_id, DesignTaskRow.search_design_id)).all()
+        tasks = s.execute(
+            select(DesignTaskRow.mission_id, DesignTaskRow.design_id, DesignTaskRow.search_design_id)).all()
         stages = dict(s.execute(select(DesignRow.stage, func.count(DesignRow.id)).group_by(DesignRow.stage)).all())
         assert stages == {"search": 4, "refine": 4}  # one search and one refine row per cell, shared
     assert sorted(row[1:] for row in tasks if row[0] == a) == sorted(row[1:] for row in tasks if row[0] == b)

@@ -159,7 +159,8 @@ def test_cancel_mid_run_stops_the_tasks(server):
             time.sleep(0.3)
         with _db(server) as db:
             pids = [p for (p,) in db.execute(
-                "SELECT DISTINCT d.worker_pid FROM designs d JOIN design_tasks t ON d.id IN (t.design_id, t.search_design_id) "
+                "SELECT DISTINCT d.worker_pid FROM designs d "
+                "JOIN design_tasks t ON d.id IN (t.design_id, t.search_design_id) "
                 "WHERE t.mission_id = ? AND d.status = 'running' AND d.worker_pid IS NOT NULL", (mission_id,))]
         assert pids, "a design should be running"
         t = time.monotonic()
@@ -178,7 +179,8 @@ def test_cancel_mid_run_stops_the_tasks(server):
         assert before is None or now is None or now - before <= 10, f"worker {pid} still busy"
     # ... and no further rows appear.
     with _db(server) as db:
-        q = ("SELECT COUNT(*) FROM topology_evaluations e JOIN design_tasks t ON e.design_id IN (t.design_id, t.search_design_id) "
+        q = ("SELECT COUNT(*) FROM topology_evaluations e "
+             "JOIN design_tasks t ON e.design_id IN (t.design_id, t.search_design_id) "
              "WHERE t.mission_id = ?")
         rows = db.execute(q, (mission_id,)).fetchone()[0]
         time.sleep(2.0)
@@ -197,7 +199,8 @@ def test_worker_death_is_retried(server):
         while victim is None and time.monotonic() < deadline:
             with _db(server) as db:
                 victim = db.execute(
-                    "SELECT d.id, d.worker_pid FROM designs d JOIN design_tasks t ON d.id IN (t.design_id, t.search_design_id) "
+                    "SELECT d.id, d.worker_pid FROM designs d "
+                    "JOIN design_tasks t ON d.id IN (t.design_id, t.search_design_id) "
                     "WHERE t.mission_id = ? AND d.status = 'running' AND d.worker_pid IS NOT NULL "
                     "AND d.stage = 'search' AND d.topologies_done >= 1 AND d.topologies_done < d.budget - 10",
                     (mission_id,)).fetchone()

@@ -9,7 +9,8 @@ from services.db.tables import DesignRow, DesignTaskRow, MissionRow
 from tests._records import synthetic_json
 
 
-def _row(mass: float, depth: float, rate: float | None, status: str = "succeeded", rated: float | None = None) -> DesignRow:
+def _row(mass: float, depth: float, rate: float | None, status: str = "succeeded",
+         rated: float | None = None) -> DesignRow:
     d = DesignRow(mass_limit_kg=mass, depth_m=depth, stage="refine", status=status, cache_key=f"{mass}/{depth}")
     if rate is not None:
         d.design_json = synthetic_json(f"h{mass}/{depth}", rate, mass=0.9 * mass,

@@ -78,7 +78,8 @@ def test_gradients_flow_through_a_cage():
     # and equals the reference's autograd gradient
     g = torch.randn(6, dtype=torch.float64, generator=torch.Generator().manual_seed(3))
     (gc,) = torch.autograd.grad(hydro_wrench(weights @ corners, faces, nu_t, cg_t, 1027.0, PAPER) @ g, corners)
-    (gr,) = torch.autograd.grad(reference.hydro_wrench(weights @ corners, faces, nu_t, cg_t, 1027.0, PAPER) @ g, corners)
+    wr = reference.hydro_wrench(weights @ corners, faces, nu_t, cg_t, 1027.0, PAPER)
+    (gr,) = torch.autograd.grad(wr @ g, corners)
     torch.testing.assert_close(gc, gr, rtol=1e-10, atol=1e-10 * gr.abs().max().item())
 
 

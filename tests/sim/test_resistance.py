@@ -255,7 +255,8 @@ def test_surge_scaling_matches_the_direct_wrench(hull):
     for U in (0.3, 1.7, 3.1):
         direct = hull_resistance_wrench(hull.vertices, hull.faces, np.array([U, 0, 0, 0, 0, 0.0]), hull.cg, RHO,
                                         ENG, hull.length, hull.diameter)
-        scaled = resistance_at_speed(unit, torch.tensor(U, dtype=torch.float64), torch.tensor(hull.length, dtype=torch.float64),
+        scaled = resistance_at_speed(unit, torch.tensor(U, dtype=torch.float64),
+                                     torch.tensor(hull.length, dtype=torch.float64),
                                      torch.tensor(hull.diameter, dtype=torch.float64), ENG)
         np.testing.assert_allclose(scaled.numpy(), direct.numpy(), rtol=1e-10, atol=1e-10 * abs(float(direct[0])))
 
