@@ -145,12 +145,17 @@ def polish(design: Design, task: DesignTask, result: ContinuousResult, *, max_it
     result, its counts and times covering both runs."""
     again = optimize_topology(design, task, max_iter=max_iter, should_stop=should_stop, theta0=result.theta,
                               problem=problem, max_time_s=max_time_s, stall=False)
-    better = (again.feasible and again.objective is not None
-              and (result.objective is None or not result.feasible or again.objective < result.objective))
-    base = again if better else result
-    return replace(base, iterations=result.iterations + again.iterations,
-                   evaluations=result.evaluations + again.evaluations, wall_s=result.wall_s + again.wall_s,
-                   eval_s=result.eval_s + again.eval_s)
+    return keep_better(result, again)
+
+
+def keep_better(a: ContinuousResult, b: ContinuousResult) -> ContinuousResult:
+    """The better of two SLSQP runs on one topology (feasible first, then the objective; a
+    tie keeps a), with the counts and times of both."""
+    b_wins = b.feasible and b.objective is not None and (
+        not a.feasible or a.objective is None or b.objective < a.objective)
+    best = b if b_wins else a
+    return replace(best, iterations=a.iterations + b.iterations, evaluations=a.evaluations + b.evaluations,
+                   wall_s=a.wall_s + b.wall_s, eval_s=a.eval_s + b.eval_s)
 
 
 PROJECTION_STEPS = 4

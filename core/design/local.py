@@ -14,9 +14,8 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterator
-from typing import Any
 
-from core.design.continuous import optimize_topology
+from core.design.continuous import keep_better, optimize_topology
 from core.design.evolve import Proposal, start_thetas
 from core.design.records import DesignRecord, TopologyRecord, design_record, sortie_rate
 from core.design.topology_problem import DesignTask, TopologyProblem
@@ -54,7 +53,7 @@ def local_search(task: DesignTask, best: DesignRecord | None, rounds: int, *, in
                 for theta0 in start_thetas(prob, task, proposal, LOCAL_STARTS):
                     run = optimize_topology(child.design, task, max_iter=max_iter, should_stop=should_stop,
                                             problem=prob, theta0=theta0)
-                    res = run if res is None or _better(run, res) else res
+                    res = run if res is None else keep_better(res, run)
             except (AuvfleetError, ValueError, ArithmeticError, RuntimeError) as exc:
                 yield TopologyRecord.failed(exc, t0, **common, best_sortie_rate_m2s=best_rate)
                 continue
@@ -71,9 +70,3 @@ def local_search(task: DesignTask, best: DesignRecord | None, rounds: int, *, in
         if leader is None:
             return  # no neighbour beats the best: a local optimum of the edits
         best, best_rate = leader, leader_rate
-
-
-def _better(a: Any, b: Any) -> bool:
-    """SLSQP run a beats b: feasible first, then the objective (eq. 14, minimised)."""
-    return (a.feasible and a.objective is not None
-            and (not b.feasible or b.objective is None or a.objective < b.objective))

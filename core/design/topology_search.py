@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -28,7 +27,7 @@ import numpy as np
 from core import validate
 from core.catalog import Catalog, load_catalog
 from core.constants import MAX_DEPTH_M
-from core.design.continuous import POLISH_MARGIN, ContinuousResult, optimize_topology, polish
+from core.design.continuous import POLISH_MARGIN, keep_better, optimize_topology, polish
 from core.design.evolve import STRATEGIES, proposer, start_thetas
 from core.design.lightest import lightest_vehicle
 from core.design.records import DesignRecord, TopologyRecord, design_record
@@ -137,7 +136,7 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
             for theta0 in start_thetas(prob, task, proposal):  # one start; a child may get two
                 run = optimize_topology(design, task, max_iter=max_iter, should_stop=stop_now, problem=prob,
                                         max_time_s=time_left(), theta0=theta0)
-                res = run if res is None else _keep_better(res, run)
+                res = run if res is None else keep_better(res, run)
                 if run.reason == "cancelled":
                     break
             leading = res.objective is not None and res.objective < best_obj + POLISH_MARGIN * abs(best_obj)
@@ -162,16 +161,6 @@ def _search(task: DesignTask, budget: int, base_seed: int, max_iter: int, wall_t
         index += 1
         if res.reason == "cancelled":
             return
-
-
-def _keep_better(a: ContinuousResult, b: ContinuousResult) -> ContinuousResult:
-    """The better of two SLSQP runs on one topology (feasible first, then the objective),
-    with the counts and times of both."""
-    b_wins = b.feasible and b.objective is not None and (
-        not a.feasible or a.objective is None or b.objective < a.objective)
-    best = b if b_wins else a
-    return replace(best, iterations=a.iterations + b.iterations, evaluations=a.evaluations + b.evaluations,
-                   wall_s=a.wall_s + b.wall_s, eval_s=a.eval_s + b.eval_s)
 
 
 def best_design(mission: Any, mass_limit_kg: float, depth_m: float, **kwargs: Any) -> DesignRecord:
