@@ -11,6 +11,7 @@ ext = Pybind11Extension(
     depends=sorted(glob("core/sim/native/*.hpp")),  # a header edit rebuilds the extension
     cxx_std=17,
     extra_compile_args=["-O3"],
+    libraries=["dl"],  # NLopt is loaded at run time (nlopt_c.hpp)
 )
 
 setup(ext_modules=[ext], cmdclass={"build_ext": build_ext})

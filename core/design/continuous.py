@@ -15,7 +15,7 @@ import nlopt
 import numpy as np
 
 from core.design.initial import initial_theta
-from core.design.slsqp import Evaluation, OptimizeResult, minimize, violation
+from core.design.slsqp import Evaluation, OptimizeResult, minimize, minimize_native, violation
 from core.design.topology_problem import OBJECTIVE_SCALE, DesignTask, TopologyProblem
 from core.grammar import Design
 
@@ -36,11 +36,15 @@ def optimize_topology(
     problem: TopologyProblem | None = None,
     max_time_s: float | None = None,
     stall: bool = True,
+    metrics: bool = True,
 ) -> OptimizeResult:
     """SLSQP on one topology from `theta0` (default: `initial_theta`); `stall=False` turns
     the driver's stall rule off (NLopt's own tolerances or `max_iter` end the run). The
-    result's `fun` is eq. (14) in m²/s at the re-checked θ, `success` its feasibility."""
+    result's `fun` is eq. (14) in m²/s at the re-checked θ, `success` its feasibility;
+    `metrics=False` leaves `metrics` empty (a caller that keeps one of several runs fills
+    them once, with `with_metrics`)."""
     t0 = time.perf_counter()
+    want_metrics = metrics
     prob = problem if problem is not None else TopologyProblem(design, task)
     th0 = theta0 if theta0 is not None else initial_theta(prob, power=task.physics.propulsion.power)
     eval_s = 0.0
@@ -57,10 +61,14 @@ def optimize_topology(
     x0 = prob.to_x(th0)
     iterations = evaluations = 0
     for attempt in range(RESTARTS + 1):
-        res = minimize(evaluate, x0, np.zeros(len(prob.names)), np.ones(len(prob.names)),
-                       prob.eq_tol, prob.ineq_tol, max_iter=max(max_iter - evaluations, 1), xtol_rel=XTOL_REL,
-                       ftol_rel=FTOL_REL, max_time_s=max_time_s, should_stop=should_stop,
-                       stall_iters=STALL_ITERS if stall else None)
+        rules = dict(max_iter=max(max_iter - evaluations, 1), xtol_rel=XTOL_REL, ftol_rel=FTOL_REL,
+                     max_time_s=max_time_s, should_stop=should_stop, stall_iters=STALL_ITERS if stall else None)
+        bounds = (np.zeros(len(prob.names)), np.ones(len(prob.names)), prob.eq_tol, prob.ineq_tol)
+        if prob.native is not None and task.driver == "native":  # the loop in C++
+            res = minimize_native(prob.native, x0, *bounds, prob.names, **rules)
+            eval_s += res.eval_s
+        else:
+            res = minimize(evaluate, x0, *bounds, **rules)
         iterations += res.nit
         evaluations += res.nfev
         # A singular QP subproblem at the very start (e.g. an extra thruster exactly at the CG's
@@ -79,7 +87,7 @@ def optimize_topology(
         ev = prob.evaluate(prob.to_x(theta), False)
         finite = bool(np.all(np.isfinite(np.r_[ev.f, ev.eq, ev.ineq])))
         viol = violation(ev, prob.eq_tol, prob.ineq_tol) if finite else float("inf")
-        metrics = prob.metrics(theta) if finite else {}
+        metrics = prob.metrics(theta) if finite and want_metrics else {}
     except (ValueError, ArithmeticError, RuntimeError) as exc:  # InputError is a ValueError
         theta, finite, viol, metrics = prob.to_theta(x), False, float("inf"), {}
         reason = reason or f"error in evaluation: {type(exc).__name__}: {exc}"
@@ -113,15 +121,22 @@ def optimize_topology(
 POLISH_MARGIN = 0.02  # the search polishes stalled topologies within 2 % of its best objective
 
 
+def with_metrics(prob: TopologyProblem, result: OptimizeResult) -> OptimizeResult:
+    """`result` with its metrics at θ (`TopologyProblem.metrics`), if it is feasible and has none."""
+    if not result.success or result.metrics:
+        return result
+    return replace(result, metrics=prob.metrics(result.theta))
+
+
 def polish(design: Design, task: DesignTask, result: OptimizeResult, *, max_iter: int = 1000,
            should_stop: Callable[[], bool] | None = None, problem: TopologyProblem | None = None,
-           max_time_s: float | None = None) -> OptimizeResult:
+           max_time_s: float | None = None, metrics: bool = True) -> OptimizeResult:
     """SLSQP again from a stalled run's θ with the stall rule off and a fresh quasi-Newton
     model: it recovers what the stall rule gave up (up to a few %, `bench_design --quality`)
     where it matters, on the search's leading topologies. Returns the better feasible
     result, its counts and times covering both runs."""
     again = optimize_topology(design, task, max_iter=max_iter, should_stop=should_stop, theta0=result.theta,
-                              problem=problem, max_time_s=max_time_s, stall=False)
+                              problem=problem, max_time_s=max_time_s, stall=False, metrics=metrics)
     return keep_better(result, again)
 
 

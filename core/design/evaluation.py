@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
-from core.design.continuous import keep_better, optimize_topology
+from core.design.continuous import keep_better, optimize_topology, with_metrics
 from core.design.records import DesignRecord, TopologyRecord, design_record, sortie_rate
 from core.design.slsqp import OptimizeResult
 from core.design.topology_problem import DesignTask, TopologyProblem
@@ -76,14 +76,15 @@ def evaluate_topology(
         res: OptimizeResult | None = None
         for theta0 in starts(prob):
             run = optimize_topology(design, task, max_iter=max_iter, should_stop=should_stop, problem=prob,
-                                    max_time_s=time_left(), theta0=theta0)
+                                    max_time_s=time_left(), theta0=theta0, metrics=False)
             res = run if res is None else keep_better(res, run)
             if run.reason == "cancelled":
                 break
         assert res is not None, "a topology needs at least one start"
         if polish is not None and polish(res):
             res = polish_run(design, task, res, max_iter=max_iter, should_stop=should_stop, problem=prob,
-                             max_time_s=time_left())
+                             max_time_s=time_left(), metrics=False)
+        res = with_metrics(prob, res)  # once, for the run kept
         feasible = design_record(design, res, task) if res.success else None
     except EVALUATION_ERRORS as exc:
         survey = None if best is None else best.candidate.survey_rate_m2s

@@ -11,13 +11,20 @@ their gradients. The driver
   exception inside the problem, or when `should_stop()` says so, and records why,
 - re-checks feasibility itself after NLopt returns (a positive result code is not
   proof) and keeps the best feasible point it has seen.
+
+`minimize` is the reference, in Python around any `evaluate`. `minimize_native` runs the
+same rules with the whole loop in C++ (core/sim/native/slsqp_driver.hpp) around the
+native design evaluation, on the same NLopt library (`nlopt_library`), so both stop at the
+same point (tests/design/test_native_driver.py).
 """
 from __future__ import annotations
 
+import functools
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import nlopt
 import numpy as np
@@ -372,3 +379,46 @@ def _best_verified(evaluate: EvaluateFn, points: list[np.ndarray], lower: np.nda
         if best is None or _rank(viol, ev.f, stall_violation) < _rank(best[0], best[1], stall_violation):
             best = (viol, ev.f, x)
     return best
+
+
+@functools.cache
+def nlopt_library() -> Any:
+    """NLopt's C library for the C++ loop: the very file the nlopt module loaded, so the two
+    drivers run one NLopt build (loaded once per process)."""
+    from core.sim import _native
+
+    return _native.Nlopt(nlopt._nlopt.__file__)
+
+
+def minimize_native(
+    evaluator: Any,
+    x0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    eq_tol: np.ndarray,
+    ineq_tol: np.ndarray,
+    names: Sequence[str],
+    *,
+    max_iter: int = 1000,
+    xtol_rel: float = 1e-8,
+    ftol_rel: float = 1e-10,
+    max_time_s: float | None = None,
+    should_stop: Callable[[], bool] | None = None,
+    stall_iters: int | None = None,
+    stall_rtol: float = 1e-4,
+    stall_violation: float = 1e-3,
+) -> OptimizeResult:
+    """`minimize` on a `_native.DesignEvaluator` (its rows: objective, equalities, inequalities),
+    the loop in C++; the same arguments, rules and result. `names` name x's entries (errors)."""
+    from core.sim import _native
+
+    t0 = time.perf_counter()
+    options = _native.SlsqpOptions(nlopt.LD_SLSQP, max(int(max_iter), 1), xtol_rel, ftol_rel,
+                                   None if max_time_s is None else float(max_time_s), stall_iters, stall_rtol,
+                                   stall_violation)
+    run = evaluator.minimize(nlopt_library(), np.asarray(x0, dtype=float), np.asarray(lower, dtype=float),
+                             np.asarray(upper, dtype=float), np.asarray(eq_tol, dtype=float),
+                             np.asarray(ineq_tol, dtype=float), list(names), options, should_stop)
+    return OptimizeResult(x=run.x, fun=float(run.fun), success=bool(run.success), status=int(run.status),
+                          message=run.message, nit=int(run.nit), nfev=int(run.nfev), maxcv=float(run.maxcv),
+                          wall_s=time.perf_counter() - t0, reason=run.reason, eval_s=float(run.eval_s))

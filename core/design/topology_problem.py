@@ -59,6 +59,7 @@ SURVEY_TOL = 0.0  # h
 POWER_TOL = 1e-6  # relative to the thruster's rated power
 BG_MIN_FRACTION = 0.005  # BG ≥ 0.5 % of the maximum diameter
 EVALUATORS = ("native", "torch")
+DRIVERS = ("native", "python")
 # what the native evaluation needs of the constants above (core.design.native)
 NATIVE_OBJECTIVE = {"lambda": LAMBDA, "tau_s": TAU_S, "objective_scale": OBJECTIVE_SCALE,
                     "bg_min_fraction": BG_MIN_FRACTION}
@@ -103,6 +104,9 @@ class DesignTask:
     # "native": the C++ evaluation (core.design.native, the optimiser's default);
     # "torch": the reference model below (debugging, benchmarks). Same values and Jacobians.
     evaluator: str = "native"
+    # "native": with the native evaluator, the SLSQP loop runs in C++ (core.design.slsqp.minimize_native);
+    # "python": the reference driver core.design.slsqp.minimize. They stop at the same point.
+    driver: str = "native"
     # Every hull and appendage force × this: an uncertain input of the sensitivity study
     # (core.planning.uncertain); 1 everywhere else.
     drag_scale: float = 1.0
@@ -121,6 +125,7 @@ class DesignTask:
         if not isinstance(self.physics, Physics):
             raise InputError("physics", "must be a core.physics.Physics preset")
         validate.one_of("evaluator", self.evaluator, EVALUATORS)
+        validate.one_of("driver", self.driver, DRIVERS)
         validate.number("drag_scale", self.drag_scale, 0, 10, lo_open=True)
         if self.catalog is None:
             object.__setattr__(self, "catalog", load_catalog())

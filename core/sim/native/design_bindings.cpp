@@ -11,10 +11,12 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "design_eval.hpp"
+#include "slsqp_driver.hpp"
 
 namespace py = pybind11;
 
@@ -350,6 +352,44 @@ auv::DesignModel make_design_model(const F64& lower, const F64& span, const I64&
 
 py::array_t<double> as_array(const std::vector<double>& v) { return py::array_t<double>(py::ssize_t(v.size()), v.data()); }
 
+// NLopt's C library, loaded once from the file the Python nlopt module uses (nlopt_c.hpp).
+struct Nlopt {
+  explicit Nlopt(const std::string& path) : path(path) {
+    try {
+      api = auv::NloptApi::load(path);
+    } catch (const std::runtime_error& e) {
+      throw py::value_error(std::string("path: ") + e.what());
+    }
+  }
+  std::string path;
+  auv::NloptApi api;
+  std::string version() const {
+    int a = 0, b = 0, c = 0;
+    api.version(&a, &b, &c);
+    return std::to_string(a) + "." + std::to_string(b) + "." + std::to_string(c);
+  }
+};
+
+auv::DriverOptions make_driver_options(int algorithm, int max_eval, double xtol_rel, double ftol_rel,
+                                       std::optional<double> max_time_s, std::optional<int> stall_iters,
+                                       double stall_rtol, double stall_violation) {
+  const std::string p = "SlsqpOptions.";
+  if (max_eval < 1) bad(p + "max_eval", "must be >= 1, got " + std::to_string(max_eval));
+  if (!(xtol_rel >= 0.0) || !(ftol_rel >= 0.0)) bad(p + "xtol_rel, ftol_rel", "must be >= 0");
+  if (stall_iters && *stall_iters < 1) bad(p + "stall_iters", "must be >= 1 or None");
+  if (!(stall_rtol >= 0.0) || !(stall_violation >= 0.0)) bad(p + "stall_rtol, stall_violation", "must be >= 0");
+  auv::DriverOptions o;
+  o.algorithm = algorithm;
+  o.max_eval = max_eval;
+  o.xtol_rel = xtol_rel;
+  o.ftol_rel = ftol_rel;
+  o.max_time_s = max_time_s ? std::max(*max_time_s, 0.0) : -1.0;  // set (≤ 0: NLopt's "no limit") or not
+  o.stall_iters = stall_iters ? *stall_iters : -1;
+  o.stall_rtol = stall_rtol;
+  o.stall_violation = stall_violation;
+  return o;
+}
+
 class DesignEvaluator {
  public:
   explicit DesignEvaluator(const auv::DesignModel& model) : M_(model) {}
@@ -359,59 +399,121 @@ class DesignEvaluator {
 
   // (y [rows], J [rows, n] or None): J = dy/dx.
   py::tuple evaluate(const py::object& x_obj, bool jacobian) {
-    const std::vector<double> th = theta_of(x_obj);
+    const std::vector<double> x = x_of(x_obj);
     const int R = M_.rows();
     F64 y(R);
     if (!jacobian) {
       std::vector<double> out(R);
-      {
+      checked([&] {
         py::gil_scoped_release nogil;
-        auv::rows<double>(M_, th.data(), sc_, out.data());
-      }
+        eval_rows(x.data(), false, out.data(), nullptr);
+      });
       std::copy(out.begin(), out.end(), y.mutable_data());
       return py::make_tuple(y, py::none());
     }
     F64 J({py::ssize_t(R), py::ssize_t(M_.n)});
-    {
+    checked([&] {
       py::gil_scoped_release nogil;
-      if (M_.n <= 16) run<16>(th, y.mutable_data(), J.mutable_data());
-      else if (M_.n <= 32) run<32>(th, y.mutable_data(), J.mutable_data());
-      else if (M_.n <= 64) run<64>(th, y.mutable_data(), J.mutable_data());
-      else run<128>(th, y.mutable_data(), J.mutable_data());
-    }
+      eval_rows(x.data(), true, y.mutable_data(), J.mutable_data());
+    });
     return py::make_tuple(y, J);
   }
 
  // [mass, volume, energy_wh, drag_1ms, fit...] at x (design_eval.hpp summary).
   F64 vehicle_summary(const py::object& x_obj) {
-    const std::vector<double> th = theta_of(x_obj);
+    const std::vector<double> x = x_of(x_obj);
     std::vector<double> out;
-    {
+    checked([&] {
+      const std::vector<double> th = theta_of(x.data());
       py::gil_scoped_release nogil;
       out = auv::summary(M_, th.data(), sc_);
-    }
+    });
     F64 a(py::ssize_t(out.size()));
     std::copy(out.begin(), out.end(), a.mutable_data());
     return a;
   }
 
+  // The guarded SLSQP run of core.design.slsqp.minimize on this evaluation, the whole loop in
+  // C++ (slsqp_driver.hpp), the GIL released but for `should_stop`.
+  auv::DriverResult minimize(const Nlopt& nlopt, const py::object& x0, const py::object& lower,
+                             const py::object& upper, const py::object& eq_tol, const py::object& ineq_tol,
+                             std::vector<std::string> names, const auv::DriverOptions& options,
+                             const py::object& should_stop) {
+    const std::vector<double> x = x_of(x0), lo = vec(lower, "lower"), hi = vec(upper, "upper");
+    const std::vector<double> te = any_vec(eq_tol), ti = any_vec(ineq_tol);
+    if (int(te.size() + ti.size()) + 1 != M_.rows())
+      bad("eq_tol, ineq_tol", "must have " + std::to_string(M_.rows() - 1) + " entries together (the constraint rows)");
+    if (int(names.size()) != M_.n) bad("names", "must name the " + std::to_string(M_.n) + " entries of theta");
+    auv::StopFn stop;
+    if (!should_stop.is_none()) {
+      stop = [&should_stop] {
+        py::gil_scoped_acquire gil;
+        return should_stop().cast<bool>();
+      };
+    }
+    const int R = M_.rows(), n = M_.n;
+    auv::RowsFn rows = [this, R, n](const double* xp, bool grad, auv::Point& p) {
+      p.y.resize(R);
+      p.grad = grad;
+      if (grad) p.J.resize(size_t(R) * n);
+      eval_rows(xp, grad, p.y.data(), grad ? p.J.data() : nullptr);
+    };
+    auv::SlsqpDriver driver(nlopt.api, rows, n, int(te.size()), int(ti.size()), lo, hi, te, ti, std::move(names),
+                            stop, options);
+    py::gil_scoped_release nogil;
+    return driver.minimize(x);
+  }
+
  private:
-  // θ = lower + x·span, checked: finite, and > 0 where the layout says so
-  std::vector<double> theta_of(const py::object& x_obj) const {
-    F64 x = F64::ensure(x_obj);
+  template <class Fn>
+  static void checked(Fn&& fn) {  // an evaluation error as ValueError("theta[k]: ..." or "x: ...")
+    try {
+      fn();
+    } catch (const auv::EvaluationError& e) {
+      throw py::value_error((e.index >= 0 ? "theta[" + std::to_string(e.index) + "]" : std::string("x")) + ": " +
+                            e.message);
+    }
+  }
+
+  std::vector<double> x_of(const py::object& x_obj) const { return vec(x_obj, "x"); }
+
+  std::vector<double> vec(const py::object& obj, const char* name) const {
+    F64 x = F64::ensure(obj);
     if (!x || x.ndim() != 1 || x.shape(0) != M_.n) {
       PyErr_Clear();
-      throw py::value_error("x: must be a float array of shape (" + std::to_string(M_.n) + ",)");
+      throw py::value_error(std::string(name) + ": must be a float array of shape (" + std::to_string(M_.n) + ",)");
     }
-    const double* xp = x.data();
+    return std::vector<double>(x.data(), x.data() + M_.n);
+  }
+
+  static std::vector<double> any_vec(const py::object& obj) {
+    F64 x = F64::ensure(obj);
+    if (!x || x.ndim() != 1) {
+      PyErr_Clear();
+      throw py::value_error("tolerances: must be 1-d float arrays");
+    }
+    return std::vector<double>(x.data(), x.data() + x.shape(0));
+  }
+
+  // θ = lower + x·span, checked: finite, and > 0 where the layout says so (throws EvaluationError)
+  std::vector<double> theta_of(const double* xp) const {
     std::vector<double> th(M_.n);
     for (int i = 0; i < M_.n; ++i) {
       th[i] = M_.lower[i] + xp[i] * M_.span[i];
-      if (!std::isfinite(th[i])) throw py::value_error("theta[" + std::to_string(i) + "]: must be finite");
-      if (M_.positive[i] && !(th[i] > 0.0))
-        throw py::value_error("theta[" + std::to_string(i) + "]: must be > 0 (allowed range (0, inf) m)");
+      if (!std::isfinite(th[i])) throw auv::EvaluationError{i, "must be finite"};
+      if (M_.positive[i] && !(th[i] > 0.0)) throw auv::EvaluationError{i, "must be > 0 (allowed range (0, inf) m)"};
     }
     return th;
+  }
+
+  // The rows y at x, and J = dy/dx [rows, n] if `jacobian` (no GIL needed)
+  void eval_rows(const double* x, bool jacobian, double* y, double* J) {
+    const std::vector<double> th = theta_of(x);
+    if (!jacobian) auv::rows<double>(M_, th.data(), sc_, y);
+    else if (M_.n <= 16) run<16>(th, y, J);
+    else if (M_.n <= 32) run<32>(th, y, J);
+    else if (M_.n <= 64) run<64>(th, y, J);
+    else run<128>(th, y, J);
   }
 
   template <int N>
@@ -582,5 +684,31 @@ void bind_design(py::module_& m) {
       .def("evaluate", &DesignEvaluator::evaluate, arg("x"), arg("jacobian"),
            "(y[rows], J[rows, n] or None) at x (θ = lower + x·span).")
       .def("vehicle_summary", &DesignEvaluator::vehicle_summary, arg("x"),
-           "[mass, volume, battery energy (Wh), drag at 1 m/s (N), fit rows...] at x.");
+           "[mass, volume, battery energy (Wh), drag at 1 m/s (N), fit rows...] at x.")
+      .def("minimize", &DesignEvaluator::minimize, arg("nlopt"), arg("x0"), arg("lower"), arg("upper"), arg("eq_tol"),
+           arg("ineq_tol"), arg("names"), arg("options"), arg("should_stop") = py::none(),
+           "core.design.slsqp.minimize's guarded SLSQP run with the loop in C++ (slsqp_driver.hpp).");
+  py::class_<Nlopt>(m, "Nlopt", "NLopt's C library, loaded from the Python nlopt module's file (nlopt_c.hpp).")
+      .def(py::init<const std::string&>(), arg("path"))
+      .def_readonly("path", &Nlopt::path)
+      .def_property_readonly("version", &Nlopt::version);
+  py::class_<auv::DriverOptions>(m, "SlsqpOptions", "The driver's stopping rules (core.design.slsqp.minimize's).")
+      .def(py::init(&make_driver_options), arg("algorithm"), arg("max_eval"), arg("xtol_rel"), arg("ftol_rel"),
+           arg("max_time_s") = py::none(), arg("stall_iters") = py::none(), arg("stall_rtol") = 1e-4,
+           arg("stall_violation") = 1e-3)
+      .def_readonly("max_eval", &auv::DriverOptions::max_eval)
+      .def_readonly("stall_iters", &auv::DriverOptions::stall_iters);
+  py::class_<auv::DriverResult>(m, "SlsqpRun", "One run's outcome, in core.design.slsqp.OptimizeResult's fields.")
+      .def_property_readonly("x", [](const auv::DriverResult& r) { return as_array(r.x); })
+      .def_readonly("fun", &auv::DriverResult::fun)
+      .def_readonly("success", &auv::DriverResult::success)
+      .def_readonly("status", &auv::DriverResult::status)
+      .def_readonly("message", &auv::DriverResult::message)
+      .def_readonly("nit", &auv::DriverResult::nit)
+      .def_readonly("nfev", &auv::DriverResult::nfev)
+      .def_readonly("maxcv", &auv::DriverResult::maxcv)
+      .def_property_readonly("reason", [](const auv::DriverResult& r) -> py::object {
+        return r.has_reason ? py::object(py::str(r.reason)) : py::object(py::none());
+      })
+      .def_readonly("eval_s", &auv::DriverResult::eval_s);
 }
