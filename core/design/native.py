@@ -10,10 +10,10 @@ compares values and Jacobians on random topologies under both presets.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
-import torch
 
 from core.catalog import Catalog
 from core.geometry.cage import HullTemplate
@@ -44,25 +44,30 @@ class NativeProblem(Protocol):
     span: np.ndarray
     positive: np.ndarray
     fit_names: tuple[str, ...]
-    rows_transit: torch.Tensor
-    rows_survey: torch.Tensor
-    disk_areas: torch.Tensor
-    rated_power_w: torch.Tensor
-    thruster_diameters: torch.Tensor
+    shape: Any  # its core.design.topology_shape.TopologyShape (rows, parts)
     equations: tuple[int, ...]
     survey_equations: tuple[int, ...]
 
 
-def native_model(prob: NativeProblem, objective: dict[str, float]) -> Any:
-    """The `_native.DesignModel` of a `TopologyProblem` (its typed parts are checked once, in
-    design_bindings.cpp); `objective`: eq. (14)'s constants and the rows' scales (lambda, tau_s,
-    objective_scale, bg_min_fraction: core.design.topology_problem's)."""
-    task, cat, topo, idx = prob.task, prob.catalog, prob.topology, prob.index
-    phys, c = task.physics, task.constants
-    kinds = [s.kind for s in topo.segments]
-    tpl, st = prob.template, prob.template.stations
-    material, fairing = cat.hull_material(None), cat.fairing_material()
+@dataclass(frozen=True)
+class NativeParts:
+    """The DesignModel's parts that only the topology fixes (core.design.topology_shape keeps
+    them with its shape): the chain, the mesh template, the rings, the packing, the thrusters."""
 
+    kind: np.ndarray
+    len_idx: np.ndarray
+    rad_idx: np.ndarray
+    groups: np.ndarray
+    mesh: Any  # _native.MeshTemplate
+    rings: Any  # _native.Rings
+    items: list  # _native.PackItem, in packing order
+    thrusters: list  # _native.ThrusterSpec
+
+
+def native_parts(topo: HullTopology, cat: Catalog, tpl: HullTemplate, idx: dict[str, int]) -> NativeParts:
+    """The topology's fixed parts of the `_native.DesignModel` (θ indices from `idx`)."""
+    kinds = [s.kind for s in topo.segments]
+    st = tpl.stations
     # packing order (core.geometry.vehicle.assemble): by segment; the bay first, then batteries as listed
     contents: dict[int, list] = {topo.bay.segment: [("bay", topo.bay)]}
     for b in topo.batteries:
@@ -87,10 +92,7 @@ def native_model(prob: NativeProblem, objective: dict[str, float]) -> Any:
         pos = 0 if t.main else idx[f"thr{t.node_id}.pos"]
         ang = 0 if t.main else idx[f"thr{t.node_id}.angle"]
         thrusters.append(_native.ThrusterSpec(mode, t.segment, pos, ang, model.mass_kg, model.volume_m3))
-
-    hydro, hull = phys.hydro, phys.hull
-    return _native.DesignModel(
-        lower=prob.lower, span=prob.span, positive=prob.positive.astype(np.int64),
+    return NativeParts(
         kind=np.array([KIND[k] for k in kinds]),
         len_idx=np.array([idx[f"seg{s.node_id}.length"] for s in topo.segments]),
         rad_idx=np.array([idx[f"iface{k}.radius"] for k in range(len(kinds) - 1)]),
@@ -98,6 +100,23 @@ def native_model(prob: NativeProblem, objective: dict[str, float]) -> Any:
         mesh=_native.MeshTemplate(tpl.local, tpl.vertex_element, tpl.faces),
         rings=_native.Rings(st.points_per_ring, st.u, st.rho, st.element, st.band_a, st.band_b,
                             st.membership.numpy().argmax(axis=1)),
+        items=items, thrusters=thrusters)
+
+
+def native_model(prob: NativeProblem, objective: dict[str, float]) -> Any:
+    """The `_native.DesignModel` of a `TopologyProblem` (its typed parts are checked once, in
+    design_bindings.cpp); `objective`: eq. (14)'s constants and the rows' scales (lambda, tau_s,
+    objective_scale, bg_min_fraction: core.design.topology_problem's)."""
+    task, cat, idx = prob.task, prob.catalog, prob.index
+    phys, c = task.physics, task.constants
+    parts = prob.shape.native
+    material, fairing = cat.hull_material(None), cat.fairing_material()
+
+    hydro, hull = phys.hydro, phys.hull
+    return _native.DesignModel(
+        lower=prob.lower, span=prob.span, positive=prob.positive.astype(np.int64),
+        kind=parts.kind, len_idx=parts.len_idx, rad_idx=parts.rad_idx, groups=parts.groups,
+        mesh=parts.mesh, rings=parts.rings,
         hull=_native.PressureHull(
             pressure=float(design_pressure(task.depth_m, c.rho, SAFETY_FACTOR)), density=material.density_kg_m3,
             yield_strength=material.yield_strength_pa, youngs=material.youngs_modulus_pa,
@@ -105,10 +124,10 @@ def native_model(prob: NativeProblem, objective: dict[str, float]) -> Any:
             finite_length=hull.buckling == "finite_length", hemi=hull.end_caps == "hemispherical",
             knockdown=hull.knockdown, cap_knockdown=hull.cap_knockdown),
         smoothing=_native.Smoothing(SMOOTH_REL, SOFTPLUS_BETA, SOFTPLUS_THRESHOLD),
-        items=items, thrusters=thrusters,
-        row_thrust_t=prob.rows_transit.numpy(), row_thrust_s=prob.rows_survey.numpy(),
-        row_disk=prob.disk_areas.numpy(), row_body=prob.thruster_diameters.numpy(),
-        row_pmax=prob.rated_power_w.numpy(),
+        items=parts.items, thrusters=parts.thrusters,
+        row_thrust_t=prob.shape.rows_transit, row_thrust_s=prob.shape.rows_survey,
+        row_disk=prob.shape.disk_areas, row_body=prob.shape.thruster_diameters,
+        row_pmax=prob.shape.rated_power_w,
         hydro=_native.HullWrench(
             per_triangle=hydro.per_triangle, resistance=uses_resistance(hydro), ittc=hydro.friction == "ittc57",
             hoerner=hydro.form_factor == "hoerner", prismatic_ref=hydro.prismatic_ref, taper_drag=hydro.taper_drag,
@@ -145,4 +164,4 @@ def native_evaluator(prob: NativeProblem, objective: dict[str, float]) -> Any:
     return _native.DesignEvaluator(native_model(prob, objective))
 
 
-__all__ = ["MAX_PARAMETERS", "NativeProblem", "native_evaluator", "native_model"]
+__all__ = ["MAX_PARAMETERS", "NativeParts", "NativeProblem", "native_evaluator", "native_model", "native_parts"]

@@ -21,6 +21,7 @@ fit and BG in metres.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -32,19 +33,19 @@ from core.catalog import Catalog, load_catalog
 from core.constants import MAX_DEPTH_M
 from core.design.native import native_evaluator
 from core.design.slsqp import Evaluation
+from core.design.topology_shape import ShapeCache, TopologyShape
 from core.errors import InputError
-from core.geometry.cage import CheckedTheta, build_template
+from core.geometry.cage import CheckedTheta
 from core.geometry.segments import Resolution
 from core.geometry.vehicle import Vehicle, assemble
-from core.grammar import Design, parameter_layout
+from core.grammar import Design
 from core.mission.energy import MissionConstants, Sortie, propulsion_rows, sortie
 from core.physics import PAPER, Physics, physics_preset
 from core.physics.curves import DragCurves
 from core.sim.body import RigidBody
 from core.sim.fins import fin_area, fin_station, fin_surge_drag
 from core.sim.resistance import hull_surge_wrench, resistance_length, taper_drag_area, unit_surge_terms
-from core.sim.thruster import disk_area
-from core.sim.trim import EQUATION_NAMES, trim_equations, trim_residual
+from core.sim.trim import EQUATION_NAMES, trim_residual
 
 Tensor = torch.Tensor
 DTYPE = torch.float64
@@ -110,6 +111,8 @@ class DesignTask:
     # Every hull and appendage force × this: an uncertain input of the sensitivity study
     # (core.planning.uncertain); 1 everywhere else.
     drag_scale: float = 1.0
+    # The topology shapes its problems share (core.design.topology_shape); None: each builds its own.
+    shapes: ShapeCache | None = field(default=None, compare=False, repr=False)
 
     @property
     def curves(self) -> DragCurves:
@@ -133,11 +136,12 @@ class DesignTask:
     @classmethod
     def from_mission(cls, mission: Any, mass_limit_kg: float, depth_m: float, *,
                      catalog: Catalog | None = None, resolution: Resolution = OPTIMISATION_MESH,
-                     physics: Physics | None = None, evaluator: str = "native") -> DesignTask:
+                     physics: Physics | None = None, evaluator: str = "native",
+                     shapes: ShapeCache | None = None) -> DesignTask:
         """The mission's physics preset, unless `physics` overrides it (the ablation study)."""
         chosen = physics if physics is not None else physics_preset(getattr(mission, "physics", "paper"))
         return cls(mass_limit_kg, depth_m, MissionConstants.from_mission(mission), chosen, catalog,
-                   resolution=resolution, evaluator=evaluator)
+                   resolution=resolution, evaluator=evaluator, shapes=shapes)
 
 
 @dataclass(frozen=True)
@@ -169,39 +173,30 @@ class VehicleSummary:
 class TopologyProblem:
     """θ ↔ x, the forward model and the NLopt-ready evaluation for one topology."""
 
-    def __init__(self, design: Design, task: DesignTask):
+    def __init__(self, design: Design, task: DesignTask, shapes: ShapeCache | None = None):
         self.design = design
         self.task = task
         self.catalog = task.catalog
-        self.topology = design.topology()
-        self.layout = parameter_layout(design, self.catalog)
-        self.names = [p.name for p in self.layout]
+        # what no cell changes: layout, template, rows, native parts (core.design.topology_shape)
+        key = (self.catalog, task.resolution, task.physics.hull)
+        shapes = shapes if shapes is not None else task.shapes
+        self.shape = shapes.get(design, *key) if shapes is not None else TopologyShape.build(design, *key)
+        sh = self.shape
+        self.topology = sh.topology
+        self.layout = list(sh.layout)
+        self.names = list(sh.names)
         self.index = {n: i for i, n in enumerate(self.names)}
-        self.lower = np.array([p.lower for p in self.layout])
-        self.upper = np.array([p.upper for p in self.layout])
-        self.span = self.upper - self.lower
-        # entries theta_value would require > 0 (checked once per x, see `_theta_of`)
-        self.positive = np.array([n.endswith(".length") or n.endswith(".radius") for n in self.names])
-        self.template = build_template(self.topology, task.resolution)
-        probe = self.vehicle(self.default_theta())
-        self.rows = probe.thruster_param
-        self.rows_transit = torch.tensor([self.index[f"{p}.thrust_transit"] for p in self.rows], dtype=torch.long)
-        self.rows_survey = torch.tensor([self.index[f"{p}.thrust_survey"] for p in self.rows], dtype=torch.long)
-        self.disk_areas = torch.tensor(
-            [disk_area(self.catalog.thruster(m).prop_diameter_m) for m in probe.thruster_model], dtype=DTYPE)
-        self.rated_power_w = torch.tensor([self.catalog.thruster(m).max_power_w for m in probe.thruster_model],
-                                          dtype=DTYPE)
+        self.lower, self.upper, self.span, self.positive = sh.lower, sh.upper, sh.span, sh.positive
+        self.template = sh.template
+        self.rows = sh.structure.thruster_param
         self.power_limit = task.physics.propulsion.rated_power  # eq. (M47) rows, engineering
-        # every thruster is external (T200/T500 class): its body is an appendage
-        self.thruster_diameters = torch.tensor(
-            [self.catalog.thruster(m).body_diameter_m for m in probe.thruster_model], dtype=DTYPE)
-        self.equations = trim_equations(probe.thruster_pos.detach().numpy(), probe.thruster_dir.detach().numpy())
+        self.equations = sh.structure.equations
         # With only the main thruster (on the axis, along x) nothing but Fx depends on the
         # phase: the hull is axisymmetric, so F_hydro(v) has no Fz or My, and the survey
         # copies of the other equations would repeat the transit ones (rank-deficient).
         extras = any(not t.main for t in self.topology.thrusters)
         self.survey_equations = self.equations if extras else (0,)
-        self.fit_names = probe.fit_names
+        self.fit_names = sh.structure.fit_names
         self.n_eq = len(self.equations) + len(self.survey_equations)
         self.tail_names = ["tail.fineness"] if task.physics.hydro.tail_min_fineness > 0 else []
         self.power_names = ([f"power.{p}.{phase} <= max" for phase in ("transit", "survey") for p in self.rows]
@@ -212,6 +207,27 @@ class TopologyProblem:
                                  + [FIT_TOL] * len(self.tail_names) + [POWER_TOL] * len(self.power_names))
         # the C++ evaluation of the same rows (core.design.native), built once per topology
         self.native = native_evaluator(self, NATIVE_OBJECTIVE) if task.evaluator == "native" else None
+
+    # the rows as the torch model indexes them (built on first use: the native path needs none)
+    @functools.cached_property
+    def rows_transit(self) -> Tensor:
+        return torch.from_numpy(self.shape.rows_transit)
+
+    @functools.cached_property
+    def rows_survey(self) -> Tensor:
+        return torch.from_numpy(self.shape.rows_survey)
+
+    @functools.cached_property
+    def disk_areas(self) -> Tensor:
+        return torch.tensor(self.shape.disk_areas, dtype=DTYPE)
+
+    @functools.cached_property
+    def rated_power_w(self) -> Tensor:
+        return torch.tensor(self.shape.rated_power_w, dtype=DTYPE)
+
+    @functools.cached_property
+    def thruster_diameters(self) -> Tensor:
+        return torch.tensor(self.shape.thruster_diameters, dtype=DTYPE)
 
     # ---- parameters ----------------------------------------------------------
     def default_theta(self) -> dict[str, float]:

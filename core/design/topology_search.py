@@ -34,6 +34,7 @@ from core.design.lightest import lightest_vehicle
 from core.design.records import DesignRecord, TopologyRecord
 from core.design.slsqp import OptimizeResult
 from core.design.topology_problem import DesignTask
+from core.design.topology_shape import ShapeCache
 from core.errors import InfeasibleError, InputError
 from core.mission.spec import DEFAULT_STRATEGY
 from core.physics import PAPER, Physics
@@ -84,10 +85,12 @@ def search(
     physics: Physics | None = None,
     evaluator: str = "native",
     strategy: str | None = None,
+    shapes: ShapeCache | None = None,
 ) -> Iterator[TopologyRecord]:
     """Yield one record per evaluated topology; stop at the budget, the wall time or `should_stop()`.
     `evaluator`: "native" (default) or "torch" (the reference model; core.design.topology_problem.DesignTask).
-    `strategy`: "random" or "evolve" (default: the mission's `search.strategy`, else DEFAULT_STRATEGY)."""
+    `strategy`: "random" or "evolve" (default: the mission's `search.strategy`, else DEFAULT_STRATEGY).
+    `shapes`: topology shapes shared with other searches (core.design.topology_shape)."""
     mass_limit_kg = validate.positive("mass_limit_kg", mass_limit_kg, 1e6, unit="kg")
     depth_m = validate.positive("depth_m", depth_m, MAX_DEPTH_M, unit="m")
     budget_cfg = getattr(mission, "search", None)
@@ -104,7 +107,8 @@ def search(
     if strategy not in STRATEGIES:
         raise InputError("search.strategy", f"must be one of {' | '.join(STRATEGIES)}, got {strategy!r}")
     cat = catalog if catalog is not None else load_catalog()
-    task = DesignTask.from_mission(mission, mass_limit_kg, depth_m, catalog=cat, physics=physics, evaluator=evaluator)
+    task = DesignTask.from_mission(mission, mass_limit_kg, depth_m, catalog=cat, physics=physics, evaluator=evaluator,
+                                   shapes=shapes)
     return _search(task, budget, base_seed, max_iter, wall_time_s, should_stop, strategy)
 
 
