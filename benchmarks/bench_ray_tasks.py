@@ -38,7 +38,8 @@ def empty() -> int:
 
 @ray.remote(num_cpus=1, num_returns="streaming")
 def stream(n: int):
-    yield from range(n)
+    for i in range(n):  # noqa: UP028 (Ray's streaming generator needs a generator's send, not a range's)
+        yield i
 
 
 @ray.remote(num_cpus=1)
@@ -85,9 +86,9 @@ def main() -> None:
     from services.settings import Settings
 
     seeds = list(range(args.topologies))
-    local = in_process(seeds)
     start_local_ray(2)
     try:
+        local = in_process(seeds)  # with Ray's idle processes up, as the tasks see them
         ray.get([empty.remote() for _ in range(4)])  # workers up
         ray.get([one_topology.remote(0) for _ in range(2)])  # and warm
         t = time.perf_counter()
@@ -103,15 +104,16 @@ def main() -> None:
             ray.get(ref)
             n += 1
         item = (time.perf_counter() - t) / n
+        inside = [ray.get(one_topology.remote(s)) for s in seeds]  # one in flight: as in-process
         t = time.perf_counter()
-        inside = ray.get([one_topology.remote(s) for s in seeds])
+        ray.get([one_topology.remote(s) for s in seeds])
         per_task_wall = (time.perf_counter() - t) / len(seeds)  # 2 in flight on 2 CPUs
     finally:
         shutdown_ray(Settings())
 
     topo = statistics.median(local)
     print(f"one topology in-process (median of {len(seeds)}): {1e3 * topo:.1f} ms; inside a Ray task "
-          f"{1e3 * statistics.median(inside):.1f} ms")
+          f"(one in flight) {1e3 * statistics.median(inside):.1f} ms")
     print(f"empty task round trip (sequential): {1e3 * rt:.2f} ms = {rt / topo:.3f} x one topology")
     print(f"empty task, {args.tasks} in flight: {1e3 * thr:.2f} ms per task = {thr / topo:.3f} x one topology")
     print(f"one stream item: {1e3 * item:.2f} ms = {item / topo:.3f} x one topology")
