@@ -11,10 +11,15 @@ not, the controller force-kills the worker after a grace period.
 `design_refine` is the monotone-library step of one cell (core.design.dominance.refine),
 streamed the same way.
 
+Artifacts (meshes and picture, `design_artifacts`, about 1 s of CPU) are made once per final
+design: by a refine step for its result, by a search only when it is some task's final design
+(`artifacts`; the controller passes False for a search that a refine row replaces).
+
 Messages: the typed `workers.messages.WorkerMessage` union (topology, leaders, result,
 artifacts, end), validated once here and sent through Ray as they are. A refine task's
 inputs come the other way: the cell's own design and its donors' leaders, as JSON from the
-database (DesignRecord), validated here.
+database (DesignRecord), validated here, and its search's topology records (TopologyRecord,
+from the database's evaluation rows), which its local search does not optimise again.
 An exception in the search fails the task (not retried: Ray retries worker death only).
 
 Worker hygiene: `ray.cancel` raises KeyboardInterrupt in the task's main thread wherever it
@@ -25,12 +30,13 @@ services.ray_runtime), before it can run, hence be cancelled in, a task.
 """
 from __future__ import annotations
 
+import functools
 import os
 import queue
 import signal
 import socket
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
 import ray
@@ -39,7 +45,9 @@ from core.states import DesignStatus
 from workers.messages import ArtifactsMessage, EndMessage, LeadersMessage, ResultMessage, TopologyMessage, WorkerMessage
 
 if TYPE_CHECKING:  # annotations only: the tasks import core where they run, as below
-    from core.design.records import DesignRecord
+    from core.catalog import Catalog
+    from core.design.records import DesignRecord, TopologyRecord
+    from core.design.topology_shape import ShapeCache
 
 # How long the relay waits for the search thread after a stop request.
 STOP_JOIN_S = 30.0
@@ -48,6 +56,16 @@ WARM_UP_HOOK = "workers.tasks.warm_up"
 WARM_MODULES = ("core.design.native",  # the C++ extension, core.sim._native
                 "core.design.dominance", "core.design.record_vehicle", "core.design.topology_search",
                 "core.design.topology_problem", "core.mission.spec", "workers.artifacts")
+
+
+@functools.cache
+def shared() -> tuple[Catalog, ShapeCache]:
+    """This worker process's catalog and topology shapes, shared by every task it runs: a
+    shape depends on the topology and the catalog, not on the cell (core.design.topology_shape)."""
+    from core.catalog.load import load_catalog
+    from core.design.topology_shape import ShapeCache
+
+    return load_catalog(), ShapeCache()
 
 
 def warm_up() -> None:
@@ -138,8 +156,10 @@ def search_messages(
     depth_m: float,
     *,
     render: bool = True,
+    artifacts: bool = True,
 ) -> Iterator[WorkerMessage]:
-    """The message stream of one design search (the body of the Ray task)."""
+    """The message stream of one design search (the body of the Ray task); the best design's
+    meshes and picture only with `artifacts`."""
     from core.design.dominance import top_k
     from core.design.topology_search import no_design_reason, search
     from core.errors import InfeasibleError
@@ -153,7 +173,8 @@ def search_messages(
     leaders: list[DesignRecord] = []
 
     def produce(should_stop: Callable[[], bool]) -> Iterator[Any]:
-        return search(mission, mass_limit_kg, depth_m, should_stop=should_stop)
+        catalog, shapes = shared()
+        return search(mission, mass_limit_kg, depth_m, should_stop=should_stop, catalog=catalog, shapes=shapes)
 
     stream = relay(produce)
     try:
@@ -178,17 +199,18 @@ def search_messages(
         yield EndMessage(status=DesignStatus.infeasible, reason=no_design_reason(records, mass_limit_kg, depth_m),
                          **where)
         return
-    yield design_artifacts(best, render)
+    if artifacts:
+        yield design_artifacts(best, render)
     yield EndMessage(status=DesignStatus.succeeded, **where)
 
 
 @ray.remote(num_cpus=1, max_retries=3, num_returns="streaming")
 def design_search(
-    mission_spec: dict[str, Any], mass_limit_kg: float, depth_m: float, render: bool = True
+    mission_spec: dict[str, Any], mass_limit_kg: float, depth_m: float, render: bool = True, artifacts: bool = True,
 ) -> Iterator[WorkerMessage]:
     """Ray task: one design search, one CPU, retried on worker death."""
     warm_up()  # a no-op after the worker's set-up hook (and the safety net without it)
-    yield from search_messages(mission_spec, mass_limit_kg, depth_m, render=render)
+    yield from search_messages(mission_spec, mass_limit_kg, depth_m, render=render, artifacts=artifacts)
 
 
 def refine_messages(
@@ -200,20 +222,23 @@ def refine_messages(
     *,
     render: bool = True,
     local_rounds: int | None = None,
+    searched: Sequence[TopologyRecord] = (),
 ) -> Iterator[WorkerMessage]:
     """The message stream of one cell's monotone-library step (the body of `design_refine`).
 
     `own`: the cell's search result (a DesignRecord's JSON, or None); `donors`: the comparable
-    cells, each {"mass_limit_kg", "depth_m", "leaders": [DesignRecord JSON]}. The floors are
-    the controller's, after every cell is refined."""
+    cells, each {"mass_limit_kg", "depth_m", "leaders": [DesignRecord JSON]}; `searched`: the
+    records of the cell's search (what its local search does not optimise again). The floors
+    are the controller's, after every cell is refined."""
     from core.design.dominance import Cell, Donor, refine
-    from core.design.records import DesignRecord
+    from core.design.records import DesignRecord, TopologyRecord
     from core.design.topology_problem import DesignTask
     from core.mission.spec import Mission
 
     mission = Mission.model_validate(mission_spec)
     where = {"pid": os.getpid(), "node": socket.gethostname()}
-    task = DesignTask.from_mission(mission, mass_limit_kg, depth_m)
+    catalog, shapes = shared()
+    task = DesignTask.from_mission(mission, mass_limit_kg, depth_m, catalog=catalog, shapes=shapes)
     own_record = DesignRecord.model_validate(own) if own else None
     cells = [Donor(Cell(float(d["mass_limit_kg"]), float(d["depth_m"])),
                    tuple(DesignRecord.model_validate(x) for x in d.get("leaders") or ())) for d in donors]
@@ -222,7 +247,8 @@ def refine_messages(
     def produce(should_stop: Callable[[], bool]) -> Iterator[Any]:
         rounds = mission.search.local_rounds if local_rounds is None else local_rounds
         return refine(task, own_record, cells, mission.search.refine_top_k, local_rounds=rounds,
-                      max_iter=mission.search.slsqp_max_iter, should_stop=should_stop)
+                      max_iter=mission.search.slsqp_max_iter, should_stop=should_stop,
+                      searched=[TopologyRecord.model_validate(r) for r in searched])
 
     stream = relay(produce)
     try:
@@ -247,8 +273,9 @@ def refine_messages(
 def design_refine(
     mission_spec: dict[str, Any], mass_limit_kg: float, depth_m: float, own: dict[str, Any] | None,
     donors: list[dict[str, Any]], render: bool = True, local_rounds: int | None = None,
+    searched: Sequence[TopologyRecord] = (),
 ) -> Iterator[WorkerMessage]:
     """Ray task: one cell's monotone-library step, one CPU, retried on worker death."""
     warm_up()
     yield from refine_messages(mission_spec, mass_limit_kg, depth_m, own, donors, render=render,
-                               local_rounds=local_rounds)
+                               local_rounds=local_rounds, searched=searched)

@@ -356,15 +356,16 @@ def design_new_cell(job: tuple[Any, Cell, tuple[Donor, ...]]) -> DesignRecord | 
     from core.design.topology_search import search
 
     mission, cell, warm = job
-    best = None
+    best, searched = None, []
     for rec in search(mission, cell.mass_limit_kg, cell.depth_m):
+        searched.append(rec)
         if rec.design is not None:
             best = rec.design
     k = mission.search.refine_top_k
     if warm and k > 0:
         task = DesignTask.from_mission(mission, cell.mass_limit_kg, cell.depth_m, catalog=load_catalog())
         for rec in refine(task, best, list(warm), k, local_rounds=mission.search.local_rounds,
-                          max_iter=mission.search.slsqp_max_iter):
+                          max_iter=mission.search.slsqp_max_iter, searched=searched):
             if rec.design is not None:
                 best = rec.design
     return best

@@ -24,13 +24,14 @@ it dominates: monotone by construction.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 
-from core.design.evaluation import EVALUATION_ERRORS, evaluate_topology
-from core.design.local import local_search
+from core.design.evaluation import EVALUATION_ERRORS, evaluate_topology, rank
+from core.design.local import Optimised, from_search, local_search, rate_bound
 from core.design.records import DesignRecord, InheritedFrom, TopologyRecord, sortie_rate
 from core.design.topology_problem import DesignTask
+from core.grammar.edits import Realised
 
 MASS_RTOL = 1e-6  # a floor's mass may exceed the limit by this (the search's mass tolerance)
 
@@ -93,15 +94,31 @@ def feasible_floor(design: DesignRecord, cell: Cell) -> bool:
 
 def refine(task: DesignTask, own: DesignRecord | None, donors: list[Donor], k: int, *,
            local_rounds: int = 0, max_iter: int = 1000,
-           should_stop: Callable[[], bool] | None = None) -> Iterator[TopologyRecord]:
+           should_stop: Callable[[], bool] | None = None,
+           searched: Iterable[TopologyRecord] = (), memo: Optimised | None = None,
+           bound: Callable[[str, Realised, DesignRecord], float] | None = rate_bound,
+           ) -> Iterator[TopologyRecord]:
     """Warm starts and the local search for `task`'s cell (module docstring): one record per
-    warm start, then one per local-search neighbour. `donors`: the comparable cells. A
-    record carrying `design` is a new best over `own`. The floors come after (`best_floor`)."""
+    warm start, then one per local-search neighbour optimised. `donors`: the comparable cells;
+    `searched`: the records of the cell's own search (own is its best), which the local search
+    does not optimise again (`core.design.local.from_search`), or `memo` (given: filled here);
+    `bound`: the local search's order and pruning bound, and with it the warm starts' (None:
+    neither): a warm start from a cell that dominates this one is not optimised when its rate
+    there does not beat the best so far, as its topology's optimum here cannot exceed its optimum
+    there (this cell's designs are feasible there), which SLSQP found or came near. A record
+    carrying `design` is a new best over `own`. The floors come after (`best_floor`)."""
+    memo = from_search(searched) if memo is None else memo
+    here = Cell(task.mass_limit_kg, task.depth_m)
     starts = warm_starts(donors, k)
-    best = own
-    for index, (source, start) in enumerate(starts):
+    if bound is not None:  # the cells below first (they raise the best), then the bounded ones, best first
+        starts.sort(key=lambda cd: (cd[0].dominates(here), -rank(cd[1]) if cd[0].dominates(here) else 0))
+    best, index = own, 0
+    for position, (source, start) in enumerate(starts):
         if should_stop is not None and should_stop():
             return
+        if bound is not None and source.dominates(here) and rank(start) <= rank(best):
+            memo.pruned += len(starts) - position  # and every later one (sorted): none can beat the best
+            break
         explanation = f"{start.explanation} (warm start from {source.label()})"
         try:
             design = start.to_design()
@@ -109,15 +126,18 @@ def refine(task: DesignTask, own: DesignRecord | None, donors: list[Donor], k: i
             yield TopologyRecord.failed(exc, time.perf_counter(), index=index, budget=len(starts),
                                         topology_hash=start.topology_hash, explanation=explanation,
                                         best_sortie_rate_m2s=sortie_rate(best))
+            index += 1
             continue
         ev = evaluate_topology(design, task, best, index=index, budget=len(starts), explanation=explanation,
                                starts=lambda prob, d=design: [dict(d.theta)], max_iter=max_iter,
                                should_stop=should_stop)
         best = ev.new_best or best
+        index += 1
         yield ev.record
         if ev.cancelled:
             return
-    yield from local_search(task, best, local_rounds, index=len(starts), max_iter=max_iter, should_stop=should_stop)
+    yield from local_search(task, best, local_rounds, index=index, max_iter=max_iter, should_stop=should_stop,
+                            memo=memo, bound=bound)
 
 
 def best_floor(cell: Cell, own: DesignRecord | None,

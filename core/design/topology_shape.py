@@ -8,6 +8,7 @@ a `ShapeCache` keeps one per topology shape and every cell's `TopologyProblem` r
 """
 from __future__ import annotations
 
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
@@ -84,22 +85,25 @@ class ShapeCache:
         self.size = size
         self._shapes: OrderedDict[tuple, TopologyShape] = OrderedDict()
         self._catalogs: dict[int, Catalog] = {}  # keeps each keyed catalog alive (its id is its key)
+        self._lock = threading.Lock()  # a cancelled task's thread may still be building one
         self.hits = self.misses = 0
 
     def get(self, design: Design, catalog: Catalog, resolution: Resolution, rules: HullRules) -> TopologyShape:
         topology = design.topology()
         key = (topology, id(catalog), resolution, rules)
-        shape = self._shapes.get(key)
-        if shape is not None:
-            self.hits += 1
-            self._shapes.move_to_end(key)
-            return shape
-        self.misses += 1
+        with self._lock:
+            shape = self._shapes.get(key)
+            if shape is not None:
+                self.hits += 1
+                self._shapes.move_to_end(key)
+                return shape
+            self.misses += 1
         shape = TopologyShape.build(design, catalog, resolution, rules, topology)
-        self._catalogs[id(catalog)] = catalog
-        self._shapes[key] = shape
-        if len(self._shapes) > self.size:
-            self._shapes.popitem(last=False)
+        with self._lock:
+            self._catalogs[id(catalog)] = catalog
+            self._shapes[key] = shape
+            if len(self._shapes) > self.size:
+                self._shapes.popitem(last=False)
         return shape
 
     def __len__(self) -> int:

@@ -413,15 +413,18 @@ class Controller:
             mass, depth, stage, d_inputs = d.mass_limit_kg, d.depth_m, d.stage, d.key_inputs
             if stage == "refine":
                 own, donors = planner.refine_inputs(s.get(MissionRow, mission_id), d)
+                searched = planner.searched(d.base)
+            else:  # meshes and a picture only for a search that is some cell's final design
+                artifacts = planner.is_final(s, design_id)
         retries, render = self.settings.task_max_retries, self.settings.render_images
         try:
             if stage == "refine":
                 rounds = (d_inputs or {}).get("local_rounds")
                 generator = self._refine_task.options(max_retries=retries, name=f"refine {mass:g}kg {depth:g}m") \
-                    .remote(spec, mass, depth, own, donors, render, rounds)
+                    .remote(spec, mass, depth, own, donors, render, rounds, searched)
             else:
                 generator = self._task.options(max_retries=retries, name=f"design {mass:g}kg {depth:g}m") \
-                    .remote(spec, mass, depth, render)
+                    .remote(spec, mass, depth, render, artifacts)
         except Exception as exc:
             log.exception("design %s: could not submit its Ray task", design_id)
             self._finish(design_id, DesignStatus.failed, f"could not submit the Ray task: {short_reason(exc)}")

@@ -15,11 +15,12 @@ from sqlalchemy.orm import Session
 
 from core.design import adaptive
 from core.design.dominance import Cell
+from core.design.records import TopologyRecord
 from core.mission.spec import ADAPTIVE_START_CELLS as ADAPTIVE_START
 from core.mission.spec import Mission as MissionSpec
 from core.states import FINISHED, RETRIED, REUSABLE, DesignStatus, MissionState
 
-from ..db.tables import DesignRow, DesignTaskRow, MissionRow, utcnow
+from ..db.tables import EVALUATION_FIELDS, DesignRow, DesignTaskRow, MissionRow, utcnow
 from ..design_key import design_inputs, design_key
 from .store import event
 
@@ -144,6 +145,8 @@ def write_plan(s: Session, plan: Plan) -> None:
     for (p, inputs, key), ref in zip(plan.cells, refine):
         searched = row(key, p, inputs, "search", plan.budget)
         final = searched if ref is None else row(ref[1], p, ref[0], "refine", 0, searched)
+        if ref is None and lacks_artifacts(s, searched):
+            searched.status = DesignStatus.pending  # stored as another mission's search only: run again, with them
         s.add(DesignTaskRow(
             mission=m, design=final, search_design=None if ref is None else searched,
             kind=p.kind, mass_limit_kg=p.mass_limit_kg, depth_m=p.depth_m,
@@ -176,6 +179,19 @@ def design_row(s: Session, designs: dict[str, DesignRow], key: str, mass_limit_k
     elif d.status in RETRIED:
         d.status, d.error = DesignStatus.pending, None  # a new mission retries it
     return d
+
+
+def is_final(s: Session, design_id: int) -> bool:
+    """Some task's final design is row `design_id` (not only the search a refine row replaces):
+    a search makes its meshes and picture only then."""
+    return s.scalar(select(DesignTaskRow.id).where(DesignTaskRow.design_id == design_id).limit(1)) is not None
+
+
+def lacks_artifacts(s: Session, d: DesignRow) -> bool:
+    """A succeeded search row stored without meshes (it was only a search then, `is_final`)."""
+    if d.id is None or d.stage != "search" or d.status != DesignStatus.succeeded or d.error:
+        return False
+    return bool(s.scalar(select(DesignRow.mesh_stl.is_(None)).where(DesignRow.id == d.id)))
 
 
 def add_cell(s: Session, m: MissionRow, cell: Cell, warm_starts: list[Cell]) -> DesignTaskRow:
@@ -213,10 +229,19 @@ def refine_ready(m: MissionRow, t: DesignTaskRow) -> bool:
     return True
 
 
+def searched(base: DesignRow | None) -> list[TopologyRecord]:
+    """The topology records a search row stored (its evaluations, in order): what the refine
+    step's local search does not optimise again (core.design.local.from_search)."""
+    if base is None or base.status != DesignStatus.succeeded:
+        return []
+    return [TopologyRecord(budget=base.budget, **{k: getattr(e, k) for k in EVALUATION_FIELDS})
+            for e in sorted(base.evaluations, key=lambda e: e.index)]
+
+
 def refine_inputs(m: MissionRow, d: DesignRow) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
     """The refine row `d`'s inputs within mission `m`: its search's design and, per comparable
     cell, its warm starts: the search's leaders of a cell it dominates, the search's best of
-    a cell that dominates it."""
+    a cell that dominates it. (The search's records: `searched`.)"""
     base = d.base
     own = base.design_json if base is not None and base.status == DesignStatus.succeeded else None
     cell = Cell(d.mass_limit_kg, d.depth_m)

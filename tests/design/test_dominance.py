@@ -116,7 +116,7 @@ def test_a_refined_cell_is_never_below_a_cell_it_dominates(small, catalog):
     runs = []
     for _ in range(2):
         best = shallow
-        records = list(refine(task, shallow, donors, 3, local_rounds=1, max_iter=300))
+        records = list(refine(task, shallow, donors, 3, local_rounds=1, max_iter=300, bound=None))
         for r in records:
             if r.design is not None:
                 best = r.design

@@ -43,7 +43,7 @@ def test_the_local_search_climbs_and_stops_at_a_local_optimum(mission, catalog):
     rate0 = start.candidate.sortie_rate_m2s
 
     def run():
-        recs = list(local_search(task, start, 2, index=7, max_iter=300))
+        recs = list(local_search(task, start, 2, index=7, max_iter=300, bound=None))  # every neighbour
         best = [r.design for r in recs if r.design is not None]
         return recs, (best[-1] if best else start)
 
@@ -78,6 +78,82 @@ def test_a_sweep_tries_at_most_the_neighbours_the_work_limit_counts(mission, cat
     around = neighbours(start.to_design())
     assert len(around) > 3
     monkeypatch.setattr(local, "MAX_LOCAL_NEIGHBOURS", 3)
-    recs = list(local_search(task, start, 1, max_iter=20))
+    recs = list(local_search(task, start, 1, max_iter=20, bound=None))
     assert [r.topology_hash for r in recs] == [rl.design.topology_hash() for _, rl in around[:3]]
     assert all(r.budget == 3 for r in recs)
+
+
+# ---- the memo: what the cell's search already optimised --------------------------------
+
+def _key(r):  # a record's result, without its wall time
+    return (r.topology_hash, r.feasible, r.sortie_rate_m2s, r.objective, r.iterations, r.nlopt_code)
+
+
+@pytest.fixture(scope="module")
+def searched_cell(mission, catalog):
+    """An evolve search whose children (one-edit children of its leaders) are neighbours of its best."""
+    from core.design.topology_search import search
+
+    records = list(search(mission, 300.0, 800.0, topologies=30, seed=1, slsqp_max_iter=300, catalog=catalog))
+    best = [r.design for r in records if r.design is not None][-1]
+    task = DesignTask.from_mission(mission, 300.0, 800.0, catalog=catalog)
+    everything = list(local_search(task, best, 1, max_iter=300, bound=None))  # no memo, no bound
+    return records, best, task, everything
+
+
+def test_the_memo_skips_exactly_the_neighbours_the_search_optimised_alike(searched_cell):
+    """Brute force: the sweep without the memo optimises every neighbour; with the cell's search
+    as memo it skips exactly those the search ran from the same start, alike (no polish), whose
+    results are the search's own, and keeps the other records and the best unchanged."""
+    from core.design.local import from_search
+
+    records, best, task, everything = searched_cell
+    by_hash = {r.topology_hash: r for r in records}
+    rerun = {r.topology_hash: r for r in everything}
+    repeated = [h for h in rerun if h in by_hash]
+    assert repeated, "the evolve search's children should include neighbours of its best"
+    # what the search ran alike: its record is what the sweep's re-run gives (deterministic SLSQP)
+    alike = {h for h in repeated if _key(by_hash[h])[1:] == _key(rerun[h])[1:]}
+    memo = from_search(records)
+    assert alike and {h for h in repeated if h in memo.rates} <= alike, "the memo must hold only exact repeats"
+    skipped = [h for h in rerun if h in memo.rates]  # before the sweep adds its own runs
+    kept = list(local_search(task, best, 1, max_iter=300, memo=memo, bound=None))
+    assert memo.skipped == len(skipped) > 0
+    assert [_key(r) for r in kept] == [_key(r) for r in everything if r.topology_hash not in skipped]
+    assert [r.index for r in kept] == list(range(len(kept)))
+    assert all(rerun[h].design is None for h in skipped)  # none of them would have been a new best
+    new_best = [_key(r) for r in everything if r.design is not None]
+    assert [_key(r) for r in kept if r.design is not None] == new_best
+
+
+def test_the_memo_leaves_out_what_the_search_may_have_polished(searched_cell):
+    """The search polishes a stalled feasible run within POLISH_MARGIN of its best objective so
+    far; such a record is not a plain run from initial_theta, so the memo leaves it out (the first
+    feasible record always qualifies), and it takes every infeasible SLSQP run."""
+    from core.design.continuous import POLISH_MARGIN
+    from core.design.local import from_search
+
+    records = searched_cell[0]
+    memo = from_search(records)
+    best_obj, polishable = float("inf"), []
+    for r in records:
+        if r.feasible:
+            if r.objective < best_obj + POLISH_MARGIN * abs(best_obj):
+                polishable.append(r.topology_hash)
+            best_obj = min(best_obj, r.objective)
+    assert polishable and not set(polishable) & set(memo.rates)
+    assert {r.topology_hash for r in records if not r.feasible and r.nlopt_code is not None} <= set(memo.rates)
+    assert set(memo.rates) == {r.topology_hash for r in records} - set(polishable) - \
+        {r.topology_hash for r in records if r.nlopt_code is None}
+
+
+def test_a_known_result_that_would_beat_the_best_is_optimised_again(searched_cell):
+    """The memo settles a neighbour only if its known rate cannot beat the best so far: given a
+    (false) memo that claims a better rate for every neighbour, nothing is skipped."""
+    from core.design.local import Optimised
+
+    records, best, task, everything = searched_cell
+    liar = Optimised({r.topology_hash: 1e9 for r in everything})
+    assert not liar.settles(everything[0].topology_hash, best)
+    loser = Optimised({r.topology_hash: None for r in everything})
+    assert loser.settles(everything[0].topology_hash, best) and not loser.settles("not there", best)

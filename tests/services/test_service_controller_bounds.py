@@ -68,7 +68,7 @@ def tiny_task(ray_cluster):
             submitted, gate = self.submitted, self.gate
 
             class _Bound:
-                def remote(self, spec, mass, depth, render):
+                def remote(self, spec, mass, depth, render, artifacts=True):
                     submitted.append((mass, depth))
                     return inner.remote(spec, mass, depth, render, gate)
 

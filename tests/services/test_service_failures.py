@@ -38,7 +38,7 @@ def failing_task(ray_cluster):
             fail = self.fail
 
             class _Bound:
-                def remote(self, spec, mass, depth, render):
+                def remote(self, spec, mass, depth, render, artifacts=True):
                     return inner.remote(spec, mass, depth, render, fail)
 
             return _Bound()
