@@ -1,6 +1,6 @@
 """The refine stage's work and what its savings give up, on a mission's library.
 
-Runs each cell's search (two processes), then each cell's refine step (warm starts from the
+Runs each cell's search (the library's and the homogeneous baseline's, two processes), then each cell's refine step (warm starts from the
 comparable cells, then the local search) three ways, from the same searches:
 
 - `every`: no memo, no bound: every neighbour optimised (the refine stage before issue 25);
@@ -77,7 +77,8 @@ def main() -> None:
     ap.add_argument("--processes", type=int, default=2)
     a = ap.parse_args()
     mission = load_mission(a.mission)
-    cells = sorted(Cell(m, d) for m in mission.mass_limits_kg for d in mission.depth_cutoffs_m)
+    cells = sorted({Cell(m, d) for m in mission.mass_limits_kg for d in mission.depth_cutoffs_m}
+                   | {Cell(m, d) for _, m, d in mission.homogeneous_grid()})  # the service's cells
     cells = cells[: a.cells] if a.cells else cells
     ctx = mp.get_context("spawn")
     with ctx.Pool(a.processes) as pool:

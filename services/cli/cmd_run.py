@@ -11,8 +11,11 @@ every transaction is atomic, so the database stays consistent and a later run re
 from __future__ import annotations
 
 import json
+import math
 import sys
 import time
+
+PROGRESS_EVERY_S = 0.5  # how often `run` re-reads its progress report (a query over every row)
 
 
 def register(subparsers) -> None:
@@ -70,13 +73,19 @@ def _run(args) -> int:
           file=sys.stderr)
     display = ProgressDisplay()
 
-    def show() -> None:
+    shown_at = [-math.inf]
+
+    def show(force: bool = False) -> None:  # at most every PROGRESS_EVERY_S: a report reads every row
+        if not force and time.monotonic() - shown_at[0] < PROGRESS_EVERY_S:
+            return
+        shown_at[0] = time.monotonic()
         with db.read_session() as s:
             show_progress(display, repo.mission_detail(s, repo.get_mission(s, mission_id), controller.parallelism))
 
     parallelism = controller.parallelism
     try:
         state = controller.run_until_done(mission_id, on_progress=show)
+        show(force=True)
     finally:
         display.close()
         controller.stop()

@@ -60,6 +60,8 @@ def finish_design(s: Session, design_id: int, status: str, error: str | None) ->
     if status == DesignStatus.succeeded and d.design_json is None:
         status, error = DesignStatus.failed, "the search reported success without a design"
     d.status, d.finished_at = status, utcnow()
+    if d.stage == "refine" and status in (DesignStatus.succeeded, DesignStatus.infeasible):
+        d.budget = d.topologies_done  # its budget was a bound: the starts and neighbours it pruned are not work
     if status != DesignStatus.succeeded or error:
         d.error = error if status != DesignStatus.succeeded else (d.error or error)
     design_event(s, d)

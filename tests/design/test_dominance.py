@@ -135,3 +135,24 @@ def test_a_refined_cell_is_never_below_a_cell_it_dominates(small, catalog):
         return [(r.topology_hash, r.feasible, r.sortie_rate_m2s, r.objective, r.iterations) for r in rs]
 
     assert key(runs[1][0]) == key(records) and runs[1][1].theta == best.theta  # reproducible
+
+
+def test_a_warm_start_from_a_dominating_cell_is_pruned_by_its_rate_there(small, catalog):
+    """(200 kg, 800 m) dominates (200 kg, 1000 m), and its search's best rates below the deeper
+    cell's own: refined here it cannot do better than there (brute force: optimised anyway, it
+    does not beat the cell's best), so the bound skips it; with nothing to beat, it runs."""
+    from core.design.local import Optimised
+
+    kw = dict(topologies=3, seed=4, slsqp_max_iter=300, catalog=catalog)
+    deep = best_design(small, 200.0, 1000.0, **kw)
+    shallow = best_design(small, 200.0, 800.0, **kw)
+    assert shallow.candidate.sortie_rate_m2s < deep.candidate.sortie_rate_m2s
+    task = DesignTask.from_mission(small, 200.0, 1000.0, catalog=catalog)
+    donors = [Donor(Cell(200.0, 800.0), (shallow,))]
+    every = list(refine(task, deep, donors, 3, local_rounds=0, max_iter=300, bound=None))
+    assert len(every) == 1 and every[0].design is None
+    assert every[0].sortie_rate_m2s is None or every[0].sortie_rate_m2s <= shallow.candidate.sortie_rate_m2s
+    memo = Optimised()
+    assert list(refine(task, deep, donors, 3, local_rounds=0, max_iter=300, memo=memo)) == []
+    assert memo.pruned == 1
+    assert len(list(refine(task, None, donors, 3, local_rounds=0, max_iter=300))) == 1

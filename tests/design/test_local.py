@@ -157,3 +157,18 @@ def test_a_known_result_that_would_beat_the_best_is_optimised_again(searched_cel
     assert not liar.settles(everything[0].topology_hash, best)
     loser = Optimised({r.topology_hash: None for r in everything})
     assert loser.settles(everything[0].topology_hash, best) and not loser.settles("not there", best)
+
+
+def test_the_bound_prunes_the_take_only_edits_and_keeps_the_rest(searched_cell):
+    """rate_bound: an edit that only takes from the best (a segment or a thruster fewer) is
+    bounded by the best's rate, so the sweep leaves it out; the others run as without a bound."""
+    from core.design.local import TAKE_ONLY, Optimised
+
+    records, best, task, everything = searched_cell
+    take = [r for r in everything if any(f": {name} of" in r.explanation for name in TAKE_ONLY)]
+    assert take, "the best should have a segment or a thruster to remove"
+    memo = Optimised()
+    kept = list(local_search(task, best, 1, max_iter=300, memo=memo))
+    assert memo.pruned == len(take) and memo.skipped == 0
+    assert [_key(r) for r in kept] == [_key(r) for r in everything if r not in take]
+    assert not any(r.design is not None for r in take), "on this instance the bound gives nothing up"
