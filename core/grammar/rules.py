@@ -170,9 +170,16 @@ def default_grammar() -> Grammar:
     return load_grammar()
 
 
+@lru_cache(maxsize=8)
+def _parse(text: str) -> Any:
+    """The YAML of a rules file, parsed once per text (most of loading a grammar; read-only:
+    validation copies it)."""
+    return yaml.safe_load(text)
+
+
 def _load(path: str, text: str, catalog: Catalog) -> Grammar:
     try:
-        raw = yaml.safe_load(text)
+        raw = _parse(text)
     except yaml.YAMLError as e:
         raise GrammarError(None, None, f"{path}: not valid YAML: {e}") from None
     try:
