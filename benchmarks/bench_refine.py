@@ -1,7 +1,8 @@
 """The refine stage's work and what its savings give up, on a mission's library.
 
-Runs each cell's search (the library's and the homogeneous baseline's, two processes), then each cell's refine step (warm starts from the
-comparable cells, then the local search) three ways, from the same searches:
+Runs each cell's search (the library's and the homogeneous baseline's, two processes), then
+each cell's refine step (warm starts from the comparable cells, then the local search) three
+ways, from the same searches:
 
 - `every`: no memo, no bound: every neighbour optimised (the refine stage before issue 25);
 - `memo`: the pairs the cell's search already optimised from the same start are not optimised
@@ -57,14 +58,15 @@ def _refine(args):
     memo = Optimised() if way == "every" else from_search(records)
     bound = rate_bound if way == "memo+bound" else None
     t0 = time.process_time()
-    best, runs = own, 0
+    best, runs, warm = own, 0, 0
     for r in refine(task, own, donors, mission.search.refine_top_k, local_rounds=mission.search.local_rounds,
                     max_iter=mission.search.slsqp_max_iter, memo=memo, bound=bound):
         runs += 1
+        warm += "(warm start from" in r.explanation
         if r.design is not None:
             best = r.design
     rate = best.candidate.sortie_rate_m2s if best is not None else None
-    return (mass, depth), way, runs, memo.skipped, memo.pruned, rate, time.process_time() - t0
+    return (mass, depth), way, (runs, warm), memo.skipped, memo.pruned, rate, time.process_time() - t0
 
 
 def main() -> None:
@@ -96,18 +98,19 @@ def main() -> None:
         results = pool.map(_refine, jobs)
     by = {(k, way): (runs, skipped, pruned, rate, cpu) for k, way, runs, skipped, pruned, rate, cpu in results}
     keys = [(c.mass_limit_kg, c.depth_m) for c in cells]
-    base_runs = sum(by[k, "every"][0] for k in keys)
+    base_runs = sum(by[k, "every"][0][0] for k in keys)
     base_cpu = sum(by[k, "every"][4] for k in keys)
-    print(f"{'way':<12}{'SLSQP runs':>11}{'ratio':>7}{'CPU s':>8}{'ratio':>7}{'skipped':>9}{'pruned':>8}"
+    print(f"{'way':<12}{'SLSQP runs':>11}{'warm':>6}{'ratio':>7}{'CPU s':>8}{'ratio':>7}{'skipped':>9}{'pruned':>8}"
           f"{'cells lower':>12}{'worst rate ratio':>18}")
     for way in WAYS:
-        runs = sum(by[k, way][0] for k in keys)
+        runs = sum(by[k, way][0][0] for k in keys)
+        warm = sum(by[k, way][0][1] for k in keys)
         cpu = sum(by[k, way][4] for k in keys)
         ratios = [by[k, way][3] / by[k, "every"][3] for k in keys
                   if by[k, way][3] is not None and by[k, "every"][3]]
         lower = sum(r < 1 - 1e-9 for r in ratios) + sum(by[k, way][3] is None and by[k, "every"][3] is not None
                                                         for k in keys)
-        print(f"{way:<12}{runs:>11}{runs / base_runs:>7.2f}{cpu:>8.1f}{cpu / base_cpu:>7.2f}"
+        print(f"{way:<12}{runs:>11}{warm:>6}{runs / base_runs:>7.2f}{cpu:>8.1f}{cpu / base_cpu:>7.2f}"
               f"{sum(by[k, way][1] for k in keys):>9}{sum(by[k, way][2] for k in keys):>8}{lower:>12}"
               f"{min(ratios, default=float('nan')):>18.6f}")
     for k in keys:

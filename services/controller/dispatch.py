@@ -25,6 +25,9 @@ def select(missions: list[MissionRow], slots: int, streaming: Container[int]) ->
             for d in t.designs:
                 if d.id in seen:
                     continue
+                if d.id in streaming or d.status in FINISHED:
+                    seen.add(d.id)
+                    continue  # streaming here, or done (checked first: refine_ready reads every task)
                 if d.stage == "refine" and not planner.refine_ready(m, t):
                     continue  # waits (pending) for its search and the cells it dominates
                 seen.add(d.id)

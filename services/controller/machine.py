@@ -36,7 +36,7 @@ from core.states import ACTIVE, FINISHED, TERMINAL, WORKING, DesignStatus, Missi
 from workers.messages import WorkerMessage
 
 from ..db.engine import Database
-from ..db.tables import DesignRow, DesignTaskRow, MissionRow
+from ..db.tables import DESIGN_RECORDS, DesignRow, DesignTaskRow, MissionRow
 from ..errors import ConflictError, NotFoundError, StorageError, TooManyActiveMissionsError
 from ..ray_runtime import ensure_ray, ray_status
 from ..settings import Settings
@@ -50,11 +50,8 @@ log = logging.getLogger("auvfleet.controller")
 
 FAILING_AFTER_STEPS = 3  # /healthz reports the controller degraded after this many failed steps in a row
 RUN_GIVES_UP_AFTER_STEPS = 5  # `auvfleet run` stops after this many failed steps in a row
-# A step reads the tasks' design rows for their statuses; their JSON records load only where
-# used (decoding every row's records on every step was most of the controller's CPU).
-_RECORDS = (DesignRow.leaders, DesignRow.graph, DesignRow.theta, DesignRow.metrics, DesignRow.candidate,
-            DesignRow.design_json)
-STATUS_ONLY = tuple(selectinload(MissionRow.tasks).selectinload(rel).options(*(defer(c) for c in _RECORDS))
+# A step reads the tasks' design rows for their statuses; their JSON records load where used.
+STATUS_ONLY = tuple(selectinload(MissionRow.tasks).selectinload(rel).options(*(defer(c) for c in DESIGN_RECORDS))
                     for rel in (DesignTaskRow.design, DesignTaskRow.search_design))
 READ_SLICE_S = 0.05  # the loop waits on the streams in slices this long, to see `_wake` between
 

@@ -5,14 +5,14 @@ from __future__ import annotations
 import logging
 
 from sqlalchemy import func, select
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, defer
 
 from core.design.dominance import Cell, best_floor, inherited
 from core.design.records import DesignRecord
 from core.states import ACTIVE, MISSION_TRANSITIONS, REUSABLE, TERMINAL, DesignStatus, MissionState
 from workers.messages import ArtifactsMessage, EndMessage, LeadersMessage, ResultMessage, TopologyMessage, WorkerMessage
 
-from ..db.tables import DesignRow, DesignTaskRow, EvaluationRow, MissionEventRow, MissionRow, utcnow
+from ..db.tables import DESIGN_RECORDS, DesignRow, DesignTaskRow, EvaluationRow, MissionEventRow, MissionRow, utcnow
 from .text import one_line
 
 log = logging.getLogger("auvfleet.controller")
@@ -21,7 +21,7 @@ log = logging.getLogger("auvfleet.controller")
 def apply_message(s: Session, design_id: int, message: WorkerMessage) -> None:
     """Store one message of design `design_id`'s task (an EndMessage is its stream's end:
     `finish_design`)."""
-    d = s.get(DesignRow, design_id)
+    d = s.get(DesignRow, design_id, options=[defer(c) for c in DESIGN_RECORDS])  # written, not read
     match message:
         case TopologyMessage(record=rec):
             exists = s.scalar(select(func.count(EvaluationRow.id)).where(

@@ -130,6 +130,12 @@ class DesignRow(Base):
     )
 
 
+# A design row's JSON records: what a status read (the controller's step, a stored message)
+# leaves unloaded, `defer(...)` (decoding them for every row on every step was most of its CPU).
+DESIGN_RECORDS = (DesignRow.leaders, DesignRow.graph, DesignRow.theta, DesignRow.metrics, DesignRow.candidate,
+                  DesignRow.design_json)
+
+
 class DesignTaskRow(Base):
     __tablename__ = "design_tasks"
     __table_args__ = (UniqueConstraint("mission_id", "kind", "mass_limit_kg", "depth_m"),)
