@@ -450,8 +450,8 @@ class Controller:
                 self._unwritten[e.design_id] = (e.status, error)
         return bool(ended)
 
-    def _apply(self, design_id: int, message: WorkerMessage) -> None:
-        self._write(lambda s: store.apply_message(s, design_id, message))
+    def _apply(self, design_id: int, messages: list[WorkerMessage]) -> None:
+        self._write(lambda s: store.apply_messages(s, design_id, messages))
 
     def _finish(self, design_id: int, status: str, error: str | None) -> None:
         self._write(lambda s: store.finish_design(s, design_id, status, error))

@@ -18,10 +18,20 @@ from .text import one_line
 log = logging.getLogger("auvfleet.controller")
 
 
-def apply_message(s: Session, design_id: int, message: WorkerMessage) -> None:
-    """Store one message of design `design_id`'s task (an EndMessage is its stream's end:
-    `finish_design`)."""
-    d = s.get(DesignRow, design_id, options=[defer(c) for c in DESIGN_RECORDS])  # written, not read
+_WRITTEN_NOT_READ = tuple(defer(c) for c in DESIGN_RECORDS)
+
+
+def apply_messages(s: Session, design_id: int, messages: list[WorkerMessage]) -> None:
+    """Store messages of design `design_id`'s task, in order, in one transaction (an
+    EndMessage is its stream's end: `finish_design`)."""
+    d = s.get(DesignRow, design_id, options=_WRITTEN_NOT_READ)
+    for message in messages:
+        apply_message(s, d, message)
+
+
+def apply_message(s: Session, d: DesignRow, message: WorkerMessage) -> None:
+    """Store one message of design row `d`'s task."""
+    design_id = d.id
     match message:
         case TopologyMessage(record=rec):
             exists = s.scalar(select(func.count(EvaluationRow.id)).where(

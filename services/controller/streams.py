@@ -104,11 +104,11 @@ class StreamReader:
         for design_id in list(self.streams):
             self.cancel(design_id)
 
-    def read(self, timeout_s: float, apply: Callable[[int, WorkerMessage], None]) -> list[Ended]:
+    def read(self, timeout_s: float, apply: Callable[[int, list[WorkerMessage]], None]) -> list[Ended]:
         """Wait up to `timeout_s` for a message, store every ready one with `apply(design_id,
-        message)`, and return the streams that ended (no longer open). A message whose
-        `apply` raises DATABASE_DOWN (the database cannot be written after its retries)
-        fails its design and stops its task."""
+        messages)` (a stream's ready messages together, in order), and return the streams that
+        ended (no longer open). Messages whose `apply` raises DATABASE_DOWN (the database
+        cannot be written after its retries) fail their design and stop its task."""
         if not self.streams:
             return []
         generators = {id(st.generator): st for st in self.streams.values()}
@@ -124,31 +124,37 @@ class StreamReader:
                 ended.append(Ended(stream.design_id, stream.status, stream.error))
         return ended
 
-    def _drain(self, stream: Stream, apply: Callable[[int, WorkerMessage], None]) -> bool:
-        """Read the stream's ready messages; True when it has ended."""
+    def _drain(self, stream: Stream, apply: Callable[[int, list[WorkerMessage]], None]) -> bool:
+        """Read the stream's ready messages and store them; True when it has ended."""
+        batch: list[WorkerMessage] = []
+        ended = False
         for n in range(MAX_MESSAGES_PER_READ):
             if n and not ray.wait([stream.generator], timeout=0)[0]:
-                return False
+                break
             cancelled = stream.cancel_requested_at is not None
             try:
                 message = ray.get(next(stream.generator))
             except StopIteration:
                 if cancelled:
                     stream.status, stream.error = DesignStatus.cancelled, "cancelled"
-                return True
+                ended = True
+                break
             except Exception as exc:
                 if isinstance(exc, ray.exceptions.RayTaskError) and not cancelled:
                     log.error("design %s: its task failed:\n%s", stream.design_id, exc)
                 stream.status, stream.error = outcome(exc, cancelled)
-                return True
+                ended = True
+                break
             if cancelled:
                 continue  # store nothing more; read on to the end
             if isinstance(message, EndMessage):
                 stream.status, stream.error = message.status, message.reason
                 continue
+            batch.append(message)
+        if batch:  # what was read before any cancel request, as one write
             try:
-                apply(stream.design_id, message)
-            except DATABASE_DOWN as exc:  # its result cannot be stored after the retries: stop the task
+                apply(stream.design_id, batch)
+            except DATABASE_DOWN as exc:  # its results cannot be stored after the retries: stop the task
                 log.error("design %s: database write failed, stopping its task: %s", stream.design_id,
                           short_reason(exc))
                 self._stop(stream, f"the database could not be written: {short_reason(exc)}")
@@ -157,7 +163,7 @@ class StreamReader:
                 log.exception("design %s: its stream failed", stream.design_id)
                 self._stop(stream, short_reason(exc))
                 return True
-        return False
+        return ended
 
     @staticmethod
     def _stop(stream: Stream, error: str) -> None:
