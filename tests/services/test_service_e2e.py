@@ -85,6 +85,8 @@ def test_mission_succeeds_and_results_agree(server, finished):
             assert d["stage"] == "refine" and d["base_id"] is not None
             searched = c.get(f"/v1/designs/{d['base_id']}").json()  # its search: 2 topologies
             assert searched["stage"] == "search" and max(e["index"] for e in searched["evaluations"]) < 2
+            # a search a refine row follows renders nothing: the final design's meshes are the refine row's
+            assert not searched["has_mesh"] and not searched["has_image"]
             assert d["topologies_done"] == d["topologies_budget"] == len(d["evaluations"])
 
         # The mission time is the solver's answer on the stored candidate records.

@@ -75,3 +75,38 @@ def test_cache_key_records_the_physics_preset_and_its_version(monkeypatch):
     bumped = dataclasses.replace(physics.PAPER, version=physics.PAPER.version + 1)
     monkeypatch.setitem(physics.PRESETS, "paper", bumped)
     assert design_key(design_inputs(spec, 500.0, 600.0)) != k0, "a new preset version must miss the cache"
+
+
+def test_a_search_makes_artifacts_only_as_a_final_design(tmp_path):
+    """Issue 25: a search row renders meshes only if some task ends on it (`is_final`); a
+    succeeded search stored without them (`lacks_artifacts`) runs again where it is final."""
+    from services.controller import planner
+    from services.db.engine import open_database
+    from services.db.migrate import upgrade
+    from services.db.tables import DesignRow, DesignTaskRow, MissionRow
+
+    db = open_database(f"sqlite:///{tmp_path / 'a.db'}")
+    upgrade(db)
+    try:
+        with db.write_session.begin() as s:
+            searched = DesignRow(cache_key="s", mass_limit_kg=300.0, depth_m=800.0, key_inputs={}, stage="search",
+                                 status="succeeded")
+            refined = DesignRow(cache_key="r", mass_limit_kg=300.0, depth_m=800.0, key_inputs={}, stage="refine",
+                                status="pending", base=searched)
+            m = MissionRow(name="m", spec={}, spec_hash="h")
+            s.add_all([searched, refined, m])
+            s.flush()
+            s.add(DesignTaskRow(mission=m, design=refined, search_design=searched, kind="library",
+                                mass_limit_kg=300.0, depth_m=800.0))
+            s.flush()
+            assert not planner.is_final(s, searched.id) and planner.is_final(s, refined.id)
+            assert planner.lacks_artifacts(s, searched)
+            assert not planner.lacks_artifacts(s, refined)  # a refine row always makes its own
+            searched.mesh_stl = b"solid"
+            s.flush()
+            assert not planner.lacks_artifacts(s, searched)
+            searched.mesh_stl, searched.status = None, "infeasible"
+            s.flush()
+            assert not planner.lacks_artifacts(s, searched)  # nothing to render
+    finally:
+        db.dispose()
