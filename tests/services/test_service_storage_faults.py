@@ -130,7 +130,8 @@ def _fault_mid_stream(server: Server, fault, seed: int) -> None:
     db_path = server.db_path
     with server.client() as c:
         before = {m["id"] for m in c.get("/v1/missions").json()["items"]}
-        mission_id = c.post("/v1/missions", json=_one_cell(f"during-{seed}", seed, topologies=12)).json()["id"]
+        # 200 topologies (about 20 ms each): still streaming when the fault strikes
+        mission_id = c.post("/v1/missions", json=_one_cell(f"during-{seed}", seed, topologies=200)).json()["id"]
         _wait(lambda: _streaming(db_path, mission_id), "a design streaming its topologies")
         with fault():
             refused = _wait(lambda: (r := c.post("/v1/missions", json=_one_cell("refused", seed + 1, 1)))
@@ -171,7 +172,7 @@ def test_read_only_database_mid_stream(server):
 def test_deleted_database_stops_writes_until_a_restart(server):
     """Last on this server: it deletes the database and restarts the server on a new one."""
     with server.client() as c:
-        running = c.post("/v1/missions", json=_one_cell("orphaned", 30, topologies=12)).json()["id"]
+        running = c.post("/v1/missions", json=_one_cell("orphaned", 30, topologies=200)).json()["id"]
         _wait(lambda: _streaming(server.db_path, running), "a design streaming its topologies")
         for suffix in ("", "-wal", "-shm"):
             Path(f"{server.db_path}{suffix}").unlink(missing_ok=True)
