@@ -60,10 +60,10 @@ def optimize_topology(
 
     x0 = prob.to_x(th0)
     iterations = evaluations = 0
+    bounds = (np.zeros(len(prob.names)), np.ones(len(prob.names)), prob.eq_tol, prob.ineq_tol)
     for attempt in range(RESTARTS + 1):
         rules = dict(max_iter=max(max_iter - evaluations, 1), xtol_rel=XTOL_REL, ftol_rel=FTOL_REL,
                      max_time_s=max_time_s, should_stop=should_stop, stall_iters=STALL_ITERS if stall else None)
-        bounds = (np.zeros(len(prob.names)), np.ones(len(prob.names)), prob.eq_tol, prob.ineq_tol)
         if prob.native is not None and task.driver == "native":  # the loop in C++
             res = minimize_native(prob.native, x0, *bounds, prob.names, **rules)
             eval_s += res.eval_s
